@@ -1,0 +1,187 @@
+// dualblock command line: argument parsing, progress on stderr, exit codes.
+// Exit codes: 0 ok, 2 usage, 3 input error, 4 internal error.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "dualblock/io/atomic_write.h"
+#include "dualblock/session/demo_model.h"
+#include "dualblock/session/report.h"
+#include "dualblock/session/session.h"
+
+namespace fs = std::filesystem;
+using namespace dualblock;
+
+namespace {
+
+constexpr int kExitOk = 0, kExitUsage = 2, kExitInput = 3, kExitInternal = 4;
+
+int exit_code_for(const Error& error) {
+  switch (error.kind) {
+    case ErrorKind::usage: return kExitUsage;
+    case ErrorKind::input: return kExitInput;
+    case ErrorKind::internal: return kExitInternal;
+  }
+  return kExitInternal;
+}
+
+int report_error(const Error& error) {
+  std::cerr << "dualblock: error: " << error.message << "\n";
+  return exit_code_for(error);
+}
+
+Callbacks make_callbacks(bool quiet) {
+  Callbacks callbacks;
+  if (quiet) return callbacks;
+  const auto start = std::chrono::steady_clock::now();
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  callbacks.log = [](LogLevel level, const std::string& text) {
+    if (level == LogLevel::warning) std::cerr << "warning: " << text << "\n";
+  };
+  callbacks.progress = [start, tty](const std::string& step, double fraction) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const std::string pct = fraction < 0 ? std::string("...") : fmt::format("{:3.0f}%", 100 * fraction);
+    if (tty)
+      std::cerr << fmt::format("\r{:<10} {} {:7.1f} s", step, pct, elapsed) << (fraction >= 1 ? "\n" : "") << std::flush;
+    else
+      std::cerr << fmt::format("{} {} {:.1f} s\n", step, pct, elapsed);
+  };
+  return callbacks;
+}
+
+struct CommonOptions {
+  bool json = false;
+  bool quiet = false;
+};
+
+void print_report(const nlohmann::json& report, bool json) {
+  if (json)
+    std::cout << report.dump(2) << "\n";
+  else if (report.contains("mesh"))
+    std::cout << format_model_report(report);
+}
+
+int run_info(const std::string& model_path, std::optional<std::size_t> tets, std::optional<double> size,
+             double feature_angle, const CommonOptions& common) {
+  SessionOptions options;
+  options.callbacks = make_callbacks(common.quiet);
+  Session session(options);
+  nlohmann::json command = {{"cmd", "load"}, {"path", fs::absolute(model_path).string()}};
+  if (tets) command["tets"] = *tets;
+  if (size) command["size"] = *size;
+  command["feature_angle"] = feature_angle;
+  if (auto ok = session.execute(command, fs::current_path()); !ok) return report_error(ok.error());
+  print_report(session.report(), common.json);
+  return kExitOk;
+}
+
+int write_report(const fs::path& out_dir, const nlohmann::json& report) {
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) return report_error(input_error(out_dir.string() + ": cannot create the folder: " + ec.message()));
+  if (auto ok = write_file_atomically(out_dir / "report.json", report.dump(2) + "\n"); !ok) return report_error(ok.error());
+  return kExitOk;
+}
+
+int run_journal_command(const std::string& journal, const std::string& out_dir, const CommonOptions& common) {
+  SessionOptions options;
+  options.callbacks = make_callbacks(common.quiet);
+  Session session(options);
+  const JournalRunResult result = run_journal(session, journal);
+  const nlohmann::json report = session.report();
+  // What ran before a failure is kept: its report is still written.
+  if (!out_dir.empty())
+    if (int rc = write_report(out_dir, report); rc != kExitOk) return rc;
+  if (!result.status) return report_error(result.status.error());
+  print_report(report, common.json);
+  return kExitOk;
+}
+
+int run_demo(const std::string& out_dir, const CommonOptions& common) {
+  const fs::path out = out_dir;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) return report_error(input_error(out.string() + ": cannot create the folder: " + ec.message()));
+  if (auto ok = write_file_atomically(out / kDemoModelName, kDemoModelGeo); !ok) return report_error(ok.error());
+  const std::string journal = fmt::format("{{\"cmd\":\"load\",\"path\":\"{}\",\"tets\":30000}}\n", kDemoModelName);
+  if (auto ok = write_file_atomically(out / "demo.jsonl", journal); !ok) return report_error(ok.error());
+
+  SessionOptions options;
+  options.callbacks = make_callbacks(common.quiet);
+  Session session(options);
+  const JournalRunResult result = run_journal(session, out / "demo.jsonl");
+  if (!result.status) return report_error(result.status.error());
+  const nlohmann::json report = session.report();
+  if (int rc = write_report(out, report); rc != kExitOk) return rc;
+  if (common.json) {
+    std::cout << report.dump(2) << "\n";
+  } else {
+    std::cout << "dualblock demo: the embedded part (a block with a through hole), meshed and classified\n\n";
+    std::cout << format_model_report(report);
+    std::cout << "\nwritten: " << (out / kDemoModelName).string() << " (the part), " << (out / "demo.jsonl").string()
+              << " (the journal), " << (out / "report.json").string() << " (the report)\n";
+    std::cout << "next: dualblock info YOUR_PART.step --tets 100000, or dualblock run " << (out / "demo.jsonl").string()
+              << "\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dualblock: user-guided block-structured hexahedral meshing from frame fields"};
+  app.set_version_flag("--version", std::string("dualblock ") + DUALBLOCK_VERSION);
+  app.require_subcommand(1);
+  CommonOptions common;
+  app.add_flag("--quiet,-q", common.quiet, "No progress on stderr");
+
+  std::string model_path;
+  std::optional<std::size_t> tets;
+  std::optional<double> size;
+  double feature_angle = 30.0;
+  auto* info = app.add_subcommand("info", "Load a model, mesh it if it is CAD, and print its report");
+  info->add_option("MODEL", model_path, "CAD (.step .stp .igs .iges .brep .geo) or mesh (.msh .vtk .mesh)")->required();
+  auto* tets_opt = info->add_option("--tets", tets, "Target tet count when meshing CAD")->check(CLI::PositiveNumber);
+  info->add_option("--size", size, "Target element size when meshing CAD")->check(CLI::PositiveNumber)->excludes(tets_opt);
+  info->add_option("--feature-angle", feature_angle, "Dihedral angle (degrees) of a feature edge for meshes without geometry")
+      ->check(CLI::Range(0.0, 180.0));
+  info->add_flag("--json", common.json, "Print the report as JSON");
+
+  std::string journal, out_dir;
+  auto* run = app.add_subcommand("run", "Run a journal (JSON lines of commands) and print the report");
+  run->add_option("JOURNAL", journal, "Journal file (.jsonl)")->required();
+  run->add_option("--out", out_dir, "Folder for report.json and exports");
+  run->add_flag("--json", common.json, "Print the report as JSON");
+
+  std::string demo_out = "dualblock-demo";
+  auto* demo = app.add_subcommand("demo", "Run the pipeline on the embedded default part");
+  demo->add_option("--out", demo_out, "Output folder")->capture_default_str();
+  demo->add_flag("--json", common.json, "Print the report as JSON");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kExitOk : kExitUsage;
+  }
+
+  try {
+    if (*info) return run_info(model_path, tets, size, feature_angle, common);
+    if (*run) return run_journal_command(journal, out_dir, common);
+    if (*demo) return run_demo(demo_out, common);
+  } catch (const std::exception& e) {
+    return report_error(internal_error(std::string("unexpected failure: ") + e.what()));
+  } catch (...) {
+    return report_error(internal_error("unexpected failure"));
+  }
+  return kExitUsage;
+}

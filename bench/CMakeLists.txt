@@ -1,0 +1,5 @@
+# Benchmarks print their figures; they are not part of scripts/test.
+set(DUALBLOCK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared models folder")
+add_executable(bench_load load_model_bench.cpp)
+target_link_libraries(bench_load PRIVATE dualblock_core)
+target_compile_definitions(bench_load PRIVATE DUALBLOCK_SHARED_DIR="${DUALBLOCK_SHARED_DIR}")

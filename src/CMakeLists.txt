@@ -1,0 +1,13 @@
+# One library for the core; a folder per pipeline stage under dualblock/.
+file(GLOB_RECURSE DUALBLOCK_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dualblock/*.cpp)
+add_library(dualblock_core STATIC ${DUALBLOCK_CORE_SOURCES})
+target_include_directories(dualblock_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(dualblock_core PUBLIC TBB::tbb nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen
+                                      PRIVATE gmsh::gmsh Threads::Threads)
+target_compile_options(dualblock_core PRIVATE -Wall -Wextra)
+
+# The embedded default model, compiled into the library so `dualblock demo` needs no file.
+file(READ ${PROJECT_SOURCE_DIR}/data/demo/part.geo DUALBLOCK_DEMO_GEO)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/dualblock/session/demo_model.h.in
+               ${CMAKE_CURRENT_BINARY_DIR}/dualblock/session/demo_model.h @ONLY)
+target_compile_definitions(dualblock_core PUBLIC DUALBLOCK_VERSION="${PROJECT_VERSION}")

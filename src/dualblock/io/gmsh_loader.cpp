@@ -1,0 +1,463 @@
+#include "dualblock/io/gmsh_loader.h"
+
+#include <gmsh.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <mutex>
+
+#include <fmt/format.h>
+
+#include "dualblock/geometry/feature_detection.h"
+#include "dualblock/geometry/topology_from_labels.h"
+#include "dualblock/io/gmsh_session.h"
+
+namespace dualblock {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+std::string lower_extension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+// gmsh logs errors instead of throwing for some calls (open on a bad file): find them.
+std::string first_error(const std::vector<std::string>& messages) {
+  for (const auto& m : messages)
+    if (m.rfind("Error", 0) == 0) return m;
+  return {};
+}
+
+// Projection onto the CAD entities of one gmsh model; keeps the gmsh session alive.
+class GmshCadProjector final : public CadProjector {
+ public:
+  GmshCadProjector(std::shared_ptr<GmshSession> session, std::string model, std::vector<int> curve_tags,
+                   std::vector<int> surface_tags)
+      : session_(std::move(session)),
+        model_(std::move(model)),
+        curve_tags_(std::move(curve_tags)),
+        surface_tags_(std::move(surface_tags)) {}
+
+  ~GmshCadProjector() override {
+    std::lock_guard lock(session_->mutex());
+    try {
+      gmsh::model::setCurrent(model_);
+      gmsh::model::remove();
+    } catch (...) {
+    }
+  }
+
+  Vec3 project_on_curve(CurveId curve, const Vec3& p) const override { return project(1, curve_tags_[curve.index()], p); }
+  Vec3 project_on_surface(SurfaceId surface, const Vec3& p) const override {
+    return project(2, surface_tags_[surface.index()], p);
+  }
+
+ private:
+  // On a gmsh failure the point is returned unchanged (the caller measures the distance).
+  Vec3 project(int dim, int tag, const Vec3& p) const {
+    std::lock_guard lock(session_->mutex());
+    try {
+      gmsh::model::setCurrent(model_);
+      std::vector<double> closest, param;
+      gmsh::model::getClosestPoint(dim, tag, {p[0], p[1], p[2]}, closest, param);
+      if (closest.size() == 3) return {closest[0], closest[1], closest[2]};
+    } catch (...) {
+    }
+    return p;
+  }
+
+  std::shared_ptr<GmshSession> session_;
+  std::string model_;
+  std::vector<int> curve_tags_;
+  std::vector<int> surface_tags_;
+};
+
+struct Triangle {
+  std::array<std::uint32_t, 3> v;  // sorted
+  std::uint32_t surface;
+  friend bool operator<(const Triangle& a, const Triangle& b) { return a.v < b.v; }
+};
+
+std::array<std::uint32_t, 3> sorted3(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+  std::array<std::uint32_t, 3> v{a, b, c};
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+template <class T>
+std::vector<T> dedup_sorted(std::vector<T> v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
+}
+
+struct Extracted {
+  std::vector<Vec3> points;
+  std::vector<std::array<std::uint32_t, 4>> tets;
+  std::vector<std::size_t> node_index;  // gmsh node tag -> vertex index (or npos)
+};
+
+constexpr std::size_t kNoIndex = static_cast<std::size_t>(-1);
+
+// All nodes (ordered by tag, for determinism) and all linear tets of the current model.
+Expected<Extracted> extract_mesh(const std::string& file) {
+  Extracted out;
+  std::vector<std::size_t> tags;
+  std::vector<double> coords, param;
+  gmsh::model::mesh::getNodes(tags, coords, param, -1, -1, false, false);
+  if (tags.empty()) return input_error(file + ": the model has no mesh nodes");
+  std::size_t max_tag = *std::max_element(tags.begin(), tags.end());
+  std::vector<std::size_t> slot(max_tag + 1, kNoIndex);
+  for (std::size_t i = 0; i < tags.size(); ++i) slot[tags[i]] = i;
+  out.node_index.assign(max_tag + 1, kNoIndex);
+  out.points.reserve(tags.size());
+  for (std::size_t tag = 0; tag <= max_tag; ++tag) {
+    if (slot[tag] == kNoIndex) continue;
+    const std::size_t i = slot[tag];
+    out.node_index[tag] = out.points.size();
+    out.points.push_back({coords[3 * i], coords[3 * i + 1], coords[3 * i + 2]});
+  }
+  std::vector<std::size_t> element_tags, node_tags;
+  gmsh::model::mesh::getElementsByType(4, element_tags, node_tags);
+  if (element_tags.empty()) return input_error(file + ": the model has no linear tetrahedra");
+  out.tets.resize(element_tags.size());
+  for (std::size_t e = 0; e < element_tags.size(); ++e)
+    for (int k = 0; k < 4; ++k) {
+      const std::size_t tag = node_tags[4 * e + k];
+      if (tag > max_tag || out.node_index[tag] == kNoIndex)
+        return input_error(fmt::format("{}: tetrahedron {} uses unknown node {}", file, element_tags[e], tag));
+      out.tets[e][k] = static_cast<std::uint32_t>(out.node_index[tag]);
+    }
+  return out;
+}
+
+std::vector<int> entity_tags(int dim) {
+  gmsh::vectorpair dim_tags;
+  gmsh::model::getEntities(dim_tags, dim);
+  std::vector<int> tags;
+  for (const auto& [d, t] : dim_tags) tags.push_back(t);
+  std::sort(tags.begin(), tags.end());
+  return tags;
+}
+
+// Geometry from the gmsh entities: topology through getAdjacencies, classification through the
+// per-entity getNodes loop, boundary faces matched to the surfaces' triangles.
+Expected<GeometryModel> classify_on_entities(const std::string& file, const TetMesh& mesh, const Extracted& ex,
+                                             const GmshLoadOptions& options) {
+  GeometryModel geo;
+  const std::array<std::vector<int>, 4> tags = {entity_tags(0), entity_tags(1), entity_tags(2), entity_tags(3)};
+  std::array<std::map<int, std::uint32_t>, 4> index_of;
+  for (int d = 0; d < 4; ++d)
+    for (std::size_t i = 0; i < tags[d].size(); ++i) index_of[d][tags[d][i]] = static_cast<std::uint32_t>(i);
+
+  geo.vertices.resize(tags[0].size());
+  geo.curves.resize(tags[1].size());
+  geo.surfaces.resize(tags[2].size());
+  geo.volumes.resize(tags[3].size());
+  for (std::size_t i = 0; i < tags[0].size(); ++i) geo.vertices[i].source_tag = tags[0][i];
+  for (std::size_t i = 0; i < tags[1].size(); ++i) geo.curves[i].source_tag = tags[1][i];
+  for (std::size_t i = 0; i < tags[2].size(); ++i) geo.surfaces[i].source_tag = tags[2][i];
+  for (std::size_t i = 0; i < tags[3].size(); ++i) geo.volumes[i].source_tag = tags[3][i];
+
+  // Topology: downward adjacency of each entity.
+  for (int d = 1; d < 4; ++d)
+    for (std::size_t i = 0; i < tags[d].size(); ++i) {
+      std::vector<int> up, down;
+      gmsh::model::getAdjacencies(d, tags[d][i], up, down);
+      for (int t : dedup_sorted(down)) {
+        auto it = index_of[d - 1].find(std::abs(t));
+        if (it == index_of[d - 1].end()) continue;
+        const std::uint32_t lower = it->second, self = static_cast<std::uint32_t>(i);
+        if (d == 1) {
+          geo.curves[self].vertices.push_back(GeomVertexId(lower));
+          geo.vertices[lower].curves.push_back(CurveId(self));
+        } else if (d == 2) {
+          geo.surfaces[self].curves.push_back(CurveId(lower));
+          geo.curves[lower].surfaces.push_back(SurfaceId(self));
+        } else {
+          geo.volumes[self].surfaces.push_back(SurfaceId(lower));
+          geo.surfaces[lower].volumes.push_back(VolumeId(self));
+        }
+      }
+    }
+
+  // Classification: each node on the entity gmsh classified it on (includeBoundary = false).
+  const std::size_t nv = mesh.num_vertices();
+  geo.vertex_classification.assign(nv, Classification{3, 0});
+  std::vector<std::uint8_t> seen(nv, 0);
+  for (int d = 0; d < 4; ++d)
+    for (std::size_t i = 0; i < tags[d].size(); ++i) {
+      std::vector<std::size_t> node_tags;
+      std::vector<double> coords, param;
+      gmsh::model::mesh::getNodes(node_tags, coords, param, d, tags[d][i], false, false);
+      for (std::size_t k = 0; k < node_tags.size(); ++k) {
+        const std::size_t tag = node_tags[k];
+        if (tag >= ex.node_index.size() || ex.node_index[tag] == kNoIndex) continue;
+        const std::size_t v = ex.node_index[tag];
+        if (seen[v]) continue;  // entities are visited by increasing dimension: lowest wins
+        seen[v] = 1;
+        geo.vertex_classification[v] = Classification{static_cast<std::uint8_t>(d), static_cast<std::uint32_t>(i)};
+        if (d == 0) geo.vertices[i].position = ex.points[v];
+      }
+    }
+  // A vertex of a geometric point with no mesh node (rare): place it on the CAD point.
+  for (std::size_t i = 0; i < tags[0].size(); ++i) {
+    std::vector<double> value;
+    try {
+      gmsh::model::getValue(0, tags[0][i], {}, value);
+      if (value.size() == 3) geo.vertices[i].position = {value[0], value[1], value[2]};
+    } catch (...) {
+    }
+  }
+
+  // Curve segments.
+  for (std::size_t i = 0; i < tags[1].size(); ++i) {
+    std::vector<std::size_t> element_tags, node_tags;
+    gmsh::model::mesh::getElementsByType(1, element_tags, node_tags, tags[1][i]);
+    for (std::size_t e = 0; e < element_tags.size(); ++e) {
+      const std::size_t a = node_tags[2 * e], b = node_tags[2 * e + 1];
+      if (a >= ex.node_index.size() || b >= ex.node_index.size() || ex.node_index[a] == kNoIndex ||
+          ex.node_index[b] == kNoIndex)
+        return input_error(fmt::format("{}: line element {} on curve {} uses an unknown node", file, element_tags[e], tags[1][i]));
+      geo.curves[i].segments.push_back({VertexId(static_cast<std::uint32_t>(ex.node_index[a])),
+                                        VertexId(static_cast<std::uint32_t>(ex.node_index[b]))});
+    }
+  }
+
+  // Boundary faces onto the surfaces' triangles.
+  std::vector<Triangle> triangles;
+  for (std::size_t i = 0; i < tags[2].size(); ++i) {
+    std::vector<std::size_t> element_tags, node_tags;
+    gmsh::model::mesh::getElementsByType(2, element_tags, node_tags, tags[2][i]);
+    for (std::size_t e = 0; e < element_tags.size(); ++e) {
+      std::array<std::uint32_t, 3> v{};
+      for (int k = 0; k < 3; ++k) {
+        const std::size_t tag = node_tags[3 * e + k];
+        if (tag >= ex.node_index.size() || ex.node_index[tag] == kNoIndex)
+          return input_error(fmt::format("{}: triangle {} on surface {} uses an unknown node", file, element_tags[e], tags[2][i]));
+        v[k] = static_cast<std::uint32_t>(ex.node_index[tag]);
+      }
+      triangles.push_back({sorted3(v[0], v[1], v[2]), static_cast<std::uint32_t>(i)});
+    }
+  }
+  std::sort(triangles.begin(), triangles.end());
+  geo.face_surface.assign(mesh.num_boundary_faces(), SurfaceId());
+  std::size_t unmatched = 0;
+  BoundaryFaceId first_unmatched;
+  for (std::size_t f = 0; f < mesh.num_boundary_faces(); ++f) {
+    const auto fv = mesh.boundary_face_vertices(BoundaryFaceId(static_cast<std::uint32_t>(f)));
+    const Triangle key{sorted3(fv[0].value, fv[1].value, fv[2].value), 0};
+    auto it = std::lower_bound(triangles.begin(), triangles.end(), key);
+    if (it == triangles.end() || it->v != key.v) {
+      if (unmatched++ == 0) first_unmatched = BoundaryFaceId(static_cast<std::uint32_t>(f));
+      continue;
+    }
+    geo.face_surface[f] = SurfaceId(it->surface);
+    geo.surfaces[it->surface].faces.push_back(BoundaryFaceId(static_cast<std::uint32_t>(f)));
+  }
+  if (unmatched > 0) {
+    const auto fv = mesh.boundary_face_vertices(first_unmatched);
+    return input_error(fmt::format("{}: {} boundary faces of the tet mesh lie on no surface (first: face {} with vertices {} {} {})",
+                                   file, unmatched, first_unmatched.value, fv[0].value, fv[1].value, fv[2].value));
+  }
+
+  // Nodes gmsh put on internal surfaces or curves (assemblies) are inside the mesh: interior.
+  std::size_t demoted = 0;
+  for (std::size_t v = 0; v < nv; ++v)
+    if (geo.vertex_classification[v].dim < 3 && !mesh.is_boundary_vertex(VertexId(static_cast<std::uint32_t>(v)))) {
+      geo.vertex_classification[v] = Classification{3, 0};
+      ++demoted;
+    }
+  (void)demoted;
+  tag_features(mesh, geo, options.features);
+  return geo;
+}
+
+double cad_volume(const std::vector<int>& volume_tags) {
+  double total = 0;
+  for (int tag : volume_tags) {
+    double mass = 0;
+    gmsh::model::occ::getMass(3, tag, mass);
+    total += std::abs(mass);
+  }
+  return total;
+}
+
+void set_meshing_options(const GmshLoadOptions& options, double size) {
+  gmsh::option::setNumber("Mesh.Algorithm", 6);  // Frontal-Delaunay surfaces
+  gmsh::option::setNumber("Mesh.Algorithm3D", options.algorithm3d);
+  gmsh::option::setNumber("General.NumThreads", options.threads);
+  gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
+  gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
+  gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
+  gmsh::option::setNumber("Mesh.MeshSizeMin", size);
+  gmsh::option::setNumber("Mesh.MeshSizeMax", size);
+  gmsh::option::setNumber("Mesh.ElementOrder", 1);
+  gmsh::option::setNumber("Mesh.RandomSeed", 1);
+}
+
+}  // namespace
+
+double size_for_target_tets(double volume, std::size_t target_tets) {
+  return std::cbrt(4.7 * volume / static_cast<double>(std::max<std::size_t>(target_tets, 1)));
+}
+
+bool is_cad_extension(const std::filesystem::path& path) {
+  const std::string ext = lower_extension(path);
+  return ext == ".step" || ext == ".stp" || ext == ".igs" || ext == ".iges" || ext == ".brep" || ext == ".geo";
+}
+
+bool is_gmsh_mesh_extension(const std::filesystem::path& path) { return lower_extension(path) == ".msh"; }
+
+Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoadOptions& options,
+                               const Callbacks& callbacks) {
+  const auto start = Clock::now();
+  const std::string file = path.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return input_error(file + ": no such file");
+  if (std::filesystem::is_directory(path, ec)) return input_error(file + ": is a directory, not a model file");
+  if (options.size && !(*options.size > 0 && std::isfinite(*options.size)))
+    return input_error(fmt::format("{}: the element size must be positive, got {}", file, *options.size));
+  if (options.target_tets && *options.target_tets == 0) return input_error(file + ": the target tet count must be positive");
+
+  const bool cad = is_cad_extension(path);
+  auto session = GmshSession::acquire();
+  std::unique_lock lock(session->mutex());
+  const std::string model_name = session->new_model_name();
+  session->take_messages();
+
+  Model model;
+  model.info.path = file;
+  model.info.format = lower_extension(path).substr(1);
+  bool keep_gmsh_model = false;
+  std::vector<int> curve_tags, surface_tags;
+
+  auto fail = [&](const std::string& what) -> Error {
+    const std::string logged = first_error(session->take_messages());
+    try {
+      gmsh::model::setCurrent(model_name);
+      gmsh::model::remove();
+    } catch (...) {
+    }
+    std::string message = file + ": " + what;
+    if (!logged.empty() && what.find(logged) == std::string::npos) message += " (gmsh: " + logged + ")";
+    return input_error(message);
+  };
+
+  try {
+    GmshRunInfo run;
+    gmsh::option::getString("General.Version", run.version);
+    gmsh::model::add(model_name);
+    const std::string ext = lower_extension(path);
+    const auto read_start = Clock::now();
+    if (cad && ext != ".geo") {
+      gmsh::vectorpair imported;
+      gmsh::model::occ::importShapes(file, imported, /*highestDimOnly=*/true);
+      gmsh::model::occ::synchronize();
+    } else {
+      // merge, not open: open would clear the other models (kept for CAD projection).
+      gmsh::merge(file);
+    }
+    model.info.read_seconds = seconds_since(read_start);
+    if (auto err = first_error(session->take_messages()); !err.empty()) return fail("gmsh cannot read it: " + err);
+
+    const std::vector<int> volumes = entity_tags(3);
+    if (volumes.empty()) return fail("the file holds no volume");
+
+    if (cad) {
+      double size = 0;
+      if (options.size) {
+        size = *options.size;
+      } else {
+        double volume = 0;
+        try {
+          volume = cad_volume(volumes);
+        } catch (...) {
+          volume = 0;
+        }
+        if (!(volume > 0)) {
+          // Built-in .geo kernel: no exact volume; estimate from the bounding box.
+          double x0, y0, z0, x1, y1, z1;
+          gmsh::model::getBoundingBox(-1, -1, x0, y0, z0, x1, y1, z1);
+          volume = (x1 - x0) * (y1 - y0) * (z1 - z0);
+        }
+        size = size_for_target_tets(volume, options.target_tets.value_or(options.default_target_tets));
+      }
+      gmsh::model::mesh::clear();
+      set_meshing_options(options, size);
+      callbacks.report_progress("mesh", 0.0);
+      const auto mesh_start = Clock::now();
+      gmsh::model::mesh::generate(3);
+      model.info.mesh_seconds = seconds_since(mesh_start);
+      callbacks.report_progress("mesh", 1.0);
+      if (auto err = first_error(session->take_messages()); !err.empty()) return fail("gmsh meshing failed: " + err);
+      run.algorithm3d = options.algorithm3d;
+      run.threads = options.threads;
+      run.size = size;
+    } else {
+      run.algorithm3d = 0;
+      run.threads = 0;
+    }
+    model.info.gmsh = run;
+
+    auto extracted = extract_mesh(file);
+    if (!extracted) return fail(extracted.error().message.substr(file.size() + 2));
+    auto built = build_tet_mesh(extracted->points, extracted->tets, options.mesh);
+    if (!built) return fail(built.error().message);
+    model.info.flipped_tets = built->flipped_tets;
+    model.info.unreferenced_vertices = built->unreferenced_vertices;
+    model.info.warnings = built->warnings;
+    model.mesh = std::move(built->mesh);
+
+    std::vector<std::size_t> boundary_triangles, node_tags;
+    gmsh::model::mesh::getElementsByType(2, boundary_triangles, node_tags);
+    if (!cad && boundary_triangles.empty()) {
+      // A bare tet mesh: find the surfaces from the boundary's dihedral angles.
+      auto labels = detect_surface_labels(model.mesh, FeatureDetectionOptions{options.feature_angle_deg});
+      TopologyOptions topo;
+      topo.source = "features";
+      topo.tagging = options.features;
+      auto geometry = build_topology_from_face_labels(model.mesh, labels, topo);
+      if (!geometry) return fail(geometry.error().message);
+      model.geometry = std::move(*geometry);
+    } else {
+      auto geometry = classify_on_entities(file, model.mesh, *extracted, options);
+      if (!geometry) return fail(geometry.error().message.substr(file.size() + 2));
+      model.geometry = std::move(*geometry);
+      model.geometry.source = cad ? "cad" : "msh";
+    }
+    curve_tags = entity_tags(1);
+    surface_tags = entity_tags(2);
+    keep_gmsh_model = cad;
+    for (const auto& m : session->take_messages())
+      if (m.rfind("Warning", 0) == 0) {
+        model.info.warnings.push_back("gmsh: " + m);
+        callbacks.message(LogLevel::warning, "gmsh: " + m);
+      }
+  } catch (...) {
+    return fail(describe_current_exception());
+  }
+
+  if (keep_gmsh_model) {
+    model.geometry.cad = std::make_shared<GmshCadProjector>(session, model_name, curve_tags, surface_tags);
+  } else {
+    try {
+      gmsh::model::setCurrent(model_name);
+      gmsh::model::remove();
+    } catch (...) {
+    }
+  }
+  lock.unlock();
+  model.info.load_seconds = seconds_since(start);
+  return model;
+}
+
+}  // namespace dualblock

@@ -1,0 +1,41 @@
+#pragma once
+// CAD (.step .stp .igs .iges .brep .geo) and gmsh mesh (.msh v2, v4.1) loading through gmsh.
+#include <filesystem>
+#include <optional>
+
+#include "dualblock/core/error.h"
+#include "dualblock/core/log.h"
+#include "dualblock/geometry/feature_tagging.h"
+#include "dualblock/io/model.h"
+#include "dualblock/mesh/tet_mesh.h"
+
+namespace dualblock {
+
+struct GmshLoadOptions {
+  // CAD only. Target tet count: the size is h = (4.7 V / N)^(1/3) for a part of volume V
+  // (gmsh's Delaunay gives about 4.7 V / h^3 tets). Ignored when `size` is set.
+  std::optional<std::size_t> target_tets;
+  std::optional<double> size;              // target element size
+  std::size_t default_target_tets = 50000;  // when neither is given
+  int algorithm3d = 1;                      // pinned: meshes differ between algorithms
+  int threads = 1;                          // pinned: HXT meshes depend on the thread count
+  FeatureTaggingOptions features;
+  TetMeshBuildOptions mesh;
+  // Discrete fallback for a .msh without boundary triangles.
+  double feature_angle_deg = 30.0;
+};
+
+// Tet element size giving about `target_tets` tets for a part of volume `volume`.
+double size_for_target_tets(double volume, std::size_t target_tets);
+
+bool is_cad_extension(const std::filesystem::path& path);
+bool is_gmsh_mesh_extension(const std::filesystem::path& path);
+
+// Loads the file, meshes it (CAD), builds the TetMesh and classifies it on the gmsh entities.
+// A CAD model keeps a projector onto its curves and surfaces (geometry.cad).
+// Errors: missing file, gmsh failures (with gmsh's own message), no volume, no tets.
+// Cost: gmsh's meshing plus O(#T log #T).
+Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoadOptions& options = {},
+                               const Callbacks& callbacks = {});
+
+}  // namespace dualblock

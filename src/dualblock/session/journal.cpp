@@ -1,0 +1,124 @@
+#include "dualblock/session/journal.h"
+
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <fmt/format.h>
+
+namespace dualblock {
+
+namespace {
+
+enum class FieldType { string, positive_integer, positive_number, number };
+
+struct FieldSpec {
+  FieldType type;
+  bool required;
+};
+
+const std::map<std::string, std::map<std::string, FieldSpec>>& vocabulary() {
+  static const std::map<std::string, std::map<std::string, FieldSpec>> commands = {
+      {"load",
+       {{"path", {FieldType::string, true}},
+        {"tets", {FieldType::positive_integer, false}},
+        {"size", {FieldType::positive_number, false}},
+        {"feature_angle", {FieldType::positive_number, false}}}},
+  };
+  return commands;
+}
+
+const char* type_name(FieldType t) {
+  switch (t) {
+    case FieldType::string: return "a string";
+    case FieldType::positive_integer: return "a positive integer";
+    case FieldType::positive_number: return "a positive number";
+    case FieldType::number: return "a number";
+  }
+  return "?";
+}
+
+bool has_type(const nlohmann::json& v, FieldType t) {
+  switch (t) {
+    case FieldType::string: return v.is_string();
+    case FieldType::positive_integer: return v.is_number_unsigned() && v.get<std::uint64_t>() > 0;
+    case FieldType::positive_number: return v.is_number() && v.get<double>() > 0;
+    case FieldType::number: return v.is_number();
+  }
+  return false;
+}
+
+}  // namespace
+
+Status validate_command(const nlohmann::json& command) {
+  if (!command.is_object()) return input_error("a command must be a JSON object like {\"cmd\":\"load\",...}");
+  auto cmd = command.find("cmd");
+  if (cmd == command.end() || !cmd->is_string()) return input_error("the command has no \"cmd\" string field");
+  const auto& vocab = vocabulary();
+  auto spec = vocab.find(cmd->get<std::string>());
+  if (spec == vocab.end()) {
+    std::string known;
+    for (const auto& [name, fields] : vocab) known += (known.empty() ? "" : ", ") + name;
+    return input_error(fmt::format("unknown command '{}' (known: {})", cmd->get<std::string>(), known));
+  }
+  for (const auto& [key, value] : command.items()) {
+    if (key == "cmd") continue;
+    auto field = spec->second.find(key);
+    if (field == spec->second.end()) {
+      std::string known;
+      for (const auto& [name, f] : spec->second) known += (known.empty() ? "" : ", ") + name;
+      return input_error(fmt::format("'{}': unknown field '{}' (fields: {})", spec->first, key, known));
+    }
+    if (!has_type(value, field->second.type))
+      return input_error(fmt::format("'{}': field '{}' must be {}, got {}", spec->first, key,
+                                     type_name(field->second.type), value.dump()));
+  }
+  for (const auto& [name, field] : spec->second)
+    if (field.required && !command.contains(name))
+      return input_error(fmt::format("'{}': missing field '{}'", spec->first, name));
+  if (spec->first == "load" && command.contains("tets") && command.contains("size"))
+    return input_error("'load': give either 'tets' or 'size', not both");
+  return Ok{};
+}
+
+Expected<std::optional<nlohmann::json>> parse_journal_line(const std::string& line) {
+  const auto first = line.find_first_not_of(" \t\r");
+  if (first == std::string::npos || line[first] == '#') return std::optional<nlohmann::json>{};
+  nlohmann::json command = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+  if (command.is_discarded()) return input_error("not valid JSON: " + line.substr(first, 80));
+  if (auto ok = validate_command(command); !ok) return ok.error();
+  return std::optional<nlohmann::json>(std::move(command));
+}
+
+Expected<std::vector<JournalEntry>> parse_journal(const std::string& text, const std::string& file_name) {
+  std::vector<JournalEntry> entries;
+  std::istringstream in(text);
+  std::string line;
+  std::size_t number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    auto command = parse_journal_line(line);
+    if (!command) return input_error(fmt::format("{}:{}: {}", file_name, number, command.error().message));
+    if (*command) entries.push_back({number, std::move(**command)});
+  }
+  return entries;
+}
+
+Expected<std::string> read_text_file(const std::filesystem::path& path, const char* what) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return input_error(path.string() + ": no such file");
+  if (std::filesystem::is_directory(path, ec)) return input_error(path.string() + ": is a directory, not " + what);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return input_error(path.string() + ": cannot open");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+Expected<std::vector<JournalEntry>> read_journal(const std::filesystem::path& path) {
+  auto text = read_text_file(path, "a journal");
+  if (!text) return text.error();
+  return parse_journal(*text, path.string());
+}
+
+}  // namespace dualblock

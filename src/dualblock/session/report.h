@@ -1,0 +1,20 @@
+#pragma once
+// The stable JSON report of a loaded model (keys documented in docs/journal.md).
+#include <nlohmann/json.hpp>
+
+#include "dualblock/io/model.h"
+
+namespace dualblock {
+
+struct ClassificationCounts {
+  std::size_t on_vertex = 0, on_curve = 0, on_surface = 0, interior = 0;
+};
+ClassificationCounts count_classification(const GeometryModel& geometry);
+
+// Keys: model, mesh, geometry, classification, bbox, volume, frames_present, timings_s, gmsh, warnings.
+nlohmann::json model_report(const Model& model);
+
+// A short human-readable rendering of model_report's keys.
+std::string format_model_report(const nlohmann::json& report);
+
+}  // namespace dualblock

@@ -1,0 +1,50 @@
+#pragma once
+// Session: the state of one blocking job, driven by journal commands (docs/journal.md).
+// The CLI and the server both drive it; it knows nothing of argv or HTTP.
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "dualblock/core/error.h"
+#include "dualblock/core/log.h"
+#include "dualblock/io/load_model.h"
+#include "dualblock/io/model.h"
+
+namespace dualblock {
+
+struct SessionOptions {
+  LoadOptions load;     // defaults for "load" (a command's own fields win)
+  Callbacks callbacks;  // progress and messages
+};
+
+class Session {
+ public:
+  explicit Session(SessionOptions options = {});
+
+  // Runs one command; relative paths resolve against base_dir. A failed command changes nothing.
+  Status execute(const nlohmann::json& command, const std::filesystem::path& base_dir);
+
+  const Model* model() const { return model_.get(); }
+  // The report of everything computed so far (keys of docs/journal.md).
+  nlohmann::json report() const;
+
+ private:
+  Status load(const nlohmann::json& command, const std::filesystem::path& base_dir);
+
+  SessionOptions options_;
+  std::shared_ptr<const Model> model_;
+};
+
+struct JournalRunResult {
+  Status status = Ok{};
+  std::size_t commands_run = 0;
+  std::size_t failed_line = 0;  // 0 when all ran
+};
+
+// Runs every command of the journal file in order, stopping at the first failure
+// (its message starts with "FILE:LINE:"). What ran before stays in the session.
+JournalRunResult run_journal(Session& session, const std::filesystem::path& journal);
+
+}  // namespace dualblock

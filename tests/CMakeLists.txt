@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test binary per stage folder under unit/.
+set(DUALBLOCK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared models folder")
+file(GLOB STAGE_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/unit/*)
+foreach(dir ${STAGE_DIRS})
+  file(GLOB STAGE_SOURCES CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+  if(STAGE_SOURCES)
+    get_filename_component(stage ${dir} NAME)
+    add_executable(test_${stage} ${STAGE_SOURCES})
+    target_link_libraries(test_${stage} PRIVATE dualblock_core GTest::gtest_main GTest::gmock)
+    target_include_directories(test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(test_${stage} PRIVATE
+      DUALBLOCK_SHARED_DIR="${DUALBLOCK_SHARED_DIR}"
+      DUALBLOCK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+      DUALBLOCK_CLI="$<TARGET_FILE:dualblock>")
+    add_dependencies(test_${stage} dualblock)
+    gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
+endforeach()
+
+add_subdirectory(e2e)

@@ -1,0 +1,90 @@
+// The CLI's exit codes and messages, run as a user would.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
+
+#include "support/temp_dir.h"
+
+namespace {
+
+struct Run {
+  int code;
+  std::string output;  // stdout and stderr
+};
+
+Run run_cli(const std::string& args) {
+  const std::string command = std::string(DUALBLOCK_CLI) + " --quiet " + args + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  std::string output;
+  std::array<char, 4096> buffer{};
+  while (std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+TEST(Cli, UsageErrorsExitWith2) {
+  EXPECT_EQ(run_cli("").code, 2);
+  EXPECT_EQ(run_cli("frobnicate").code, 2);
+  EXPECT_EQ(run_cli("info").code, 2);
+  EXPECT_EQ(run_cli("info a.step --tets -3").code, 2);
+  EXPECT_EQ(run_cli("info a.step --tets 10 --size 1").code, 2);
+}
+
+TEST(Cli, InputErrorsExitWith3AndNameTheFile) {
+  dualblock::testing::TempDir dir;
+  const Run missing = run_cli("info " + (dir.path() / "missing.step").string());
+  EXPECT_EQ(missing.code, 3);
+  EXPECT_TRUE(contains(missing.output, "missing.step: no such file")) << missing.output;
+  const auto vtk = dir.write("bad.vtk", "# vtk DataFile Version 3.0\ntitle\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n0 0 0\n");
+  const Run truncated = run_cli("info " + vtk.string());
+  EXPECT_EQ(truncated.code, 3);
+  EXPECT_TRUE(contains(truncated.output, "bad.vtk:")) << truncated.output;
+  const Run directory = run_cli("info " + dir.path().string());
+  EXPECT_EQ(directory.code, 3);
+}
+
+TEST(Cli, InfoPrintsTheReport) {
+  const Run text = run_cli("info " + dualblock::testing::shared_model("hexme/s01o_cube.geo").string() + " --tets 3000");
+  ASSERT_EQ(text.code, 0) << text.output;
+  EXPECT_TRUE(contains(text.output, "12 curves (12 sharp, 0 smooth, 0 seam), 6 surfaces, 1 volumes")) << text.output;
+  const Run json = run_cli("info " + dualblock::testing::shared_model("hexme/s01o_cube.geo").string() + " --tets 3000 --json");
+  ASSERT_EQ(json.code, 0) << json.output;
+  const auto report = nlohmann::json::parse(json.output);
+  EXPECT_EQ(report.at("geometry").at("vertices"), 8);
+  EXPECT_EQ(report.at("geometry").at("surfaces"), 6);
+  EXPECT_EQ(report.at("classification").at("on_vertex"), 8);
+}
+
+TEST(Cli, RunReportsTheFailingLine) {
+  dualblock::testing::TempDir dir;
+  dir.write("cube.geo", "SetFactory(\"OpenCASCADE\");\nBox(1) = {0,0,0,1,1,1};\n");
+  const auto journal = dir.write("j.jsonl", "{\"cmd\":\"load\",\"path\":\"cube.geo\",\"tets\":1000}\n{\"cmd\":\"lod\"}\n");
+  const Run run = run_cli("run " + journal.string() + " --out " + (dir.path() / "out").string());
+  EXPECT_EQ(run.code, 3);
+  EXPECT_TRUE(contains(run.output, "j.jsonl:2: unknown command 'lod'")) << run.output;
+  // The report of what ran before the failure is written.
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "report.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "report.json.tmp"));
+}
+
+TEST(Cli, DemoWritesItsReport) {
+  dualblock::testing::TempDir dir;
+  const Run run = run_cli("demo --out " + (dir.path() / "demo").string());
+  ASSERT_EQ(run.code, 0) << run.output;
+  std::ifstream in(dir.path() / "demo" / "report.json");
+  const auto report = nlohmann::json::parse(in);
+  EXPECT_EQ(report.at("geometry").at("volumes"), 1);
+  EXPECT_EQ(report.at("geometry").at("seam_curves"), 1);  // the hole's cylinder
+  EXPECT_EQ(report.at("geometry").at("surfaces"), 7);
+  EXPECT_GT(report.at("mesh").at("tets").get<int>(), 15000);
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "demo" / "demo.jsonl"));
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "demo" / "part.geo"));
+}
+
+}  // namespace
