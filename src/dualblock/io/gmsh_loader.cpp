@@ -148,6 +148,57 @@ std::vector<int> entity_tags(int dim) {
   return tags;
 }
 
+template <class IdT>
+void add_unique(std::vector<IdT>& list, IdT id) {
+  if (std::find(list.begin(), list.end(), id) == list.end()) list.push_back(id);
+}
+
+void complete_adjacency_from_mesh(const TetMesh& mesh, GeometryModel& geo) {
+  for (std::size_t c = 0; c < geo.curves.size(); ++c) {
+    GeomCurve& curve = geo.curves[c];
+    if (!curve.vertices.empty()) continue;
+    for (const auto& seg : curve.segments)
+      for (VertexId v : seg) {
+        const Classification& cl = geo.vertex_classification[v.index()];
+        if (cl.dim != 0) continue;
+        add_unique(curve.vertices, GeomVertexId(cl.id));
+        add_unique(geo.vertices[cl.id].curves, CurveId(static_cast<std::uint32_t>(c)));
+      }
+  }
+  // Curve -> surfaces through the boundary faces holding its segments.
+  std::vector<std::vector<SurfaceId>> curve_surfaces(geo.curves.size());
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> segment_curve;
+  for (std::size_t c = 0; c < geo.curves.size(); ++c)
+    for (const auto& seg : geo.curves[c].segments)
+      segment_curve[{std::min(seg[0].value, seg[1].value), std::max(seg[0].value, seg[1].value)}] = static_cast<std::uint32_t>(c);
+  if (!segment_curve.empty())
+    for (std::size_t f = 0; f < mesh.num_boundary_faces(); ++f) {
+      const SurfaceId s = geo.face_surface[f];
+      if (!s.valid()) continue;
+      const auto fv = mesh.boundary_face_vertices(BoundaryFaceId(static_cast<std::uint32_t>(f)));
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = fv[k].value, b = fv[(k + 1) % 3].value;
+        auto it = segment_curve.find({std::min(a, b), std::max(a, b)});
+        if (it != segment_curve.end()) add_unique(curve_surfaces[it->second], s);
+      }
+    }
+  for (std::size_t c = 0; c < geo.curves.size(); ++c) {
+    if (!geo.curves[c].surfaces.empty()) continue;
+    for (SurfaceId s : curve_surfaces[c]) {
+      geo.curves[c].surfaces.push_back(s);
+      add_unique(geo.surfaces[s.index()].curves, CurveId(static_cast<std::uint32_t>(c)));
+    }
+  }
+  for (std::size_t v = 0; v < geo.volumes.size(); ++v) {
+    if (!geo.volumes[v].surfaces.empty() || geo.volumes.size() != 1) continue;
+    for (std::size_t s = 0; s < geo.surfaces.size(); ++s)
+      if (!geo.surfaces[s].faces.empty()) {
+        geo.volumes[v].surfaces.push_back(SurfaceId(static_cast<std::uint32_t>(s)));
+        add_unique(geo.surfaces[s].volumes, VolumeId(static_cast<std::uint32_t>(v)));
+      }
+  }
+}
+
 // Geometry from the gmsh entities: topology through getAdjacencies, classification through the
 // per-entity getNodes loop, boundary faces matched to the surfaces' triangles.
 Expected<GeometryModel> classify_on_entities(const std::string& file, const TetMesh& mesh, const Extracted& ex,
@@ -268,6 +319,9 @@ Expected<GeometryModel> classify_on_entities(const std::string& file, const TetM
     return input_error(fmt::format("{}: {} boundary faces of the tet mesh lie on no surface (first: face {} with vertices {} {} {})",
                                    file, unmatched, first_unmatched.value, fv[0].value, fv[1].value, fv[2].value));
   }
+
+  // .msh v2 stores no topology: where gmsh gave an entity no downward adjacency, take it from the mesh.
+  complete_adjacency_from_mesh(mesh, geo);
 
   // Nodes gmsh put on internal surfaces or curves (assemblies) are inside the mesh: interior.
   std::size_t demoted = 0;

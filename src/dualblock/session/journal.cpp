@@ -41,7 +41,7 @@ const char* type_name(FieldType t) {
 bool has_type(const nlohmann::json& v, FieldType t) {
   switch (t) {
     case FieldType::string: return v.is_string();
-    case FieldType::positive_integer: return v.is_number_unsigned() && v.get<std::uint64_t>() > 0;
+    case FieldType::positive_integer: return v.is_number_integer() && v.get<std::int64_t>() > 0;
     case FieldType::positive_number: return v.is_number() && v.get<double>() > 0;
     case FieldType::number: return v.is_number();
   }

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdio>
+#include <fstream>
 #include <sys/wait.h>
 
 #include <nlohmann/json.hpp>
@@ -11,12 +12,12 @@
 
 namespace {
 
-struct Run {
+struct CliRun {
   int code;
   std::string output;  // stdout and stderr
 };
 
-Run run_cli(const std::string& args) {
+CliRun run_cli(const std::string& args) {
   const std::string command = std::string(DUALBLOCK_CLI) + " --quiet " + args + " 2>&1";
   FILE* pipe = ::popen(command.c_str(), "r");
   std::string output;
@@ -38,22 +39,22 @@ TEST(Cli, UsageErrorsExitWith2) {
 
 TEST(Cli, InputErrorsExitWith3AndNameTheFile) {
   dualblock::testing::TempDir dir;
-  const Run missing = run_cli("info " + (dir.path() / "missing.step").string());
+  const CliRun missing = run_cli("info " + (dir.path() / "missing.step").string());
   EXPECT_EQ(missing.code, 3);
   EXPECT_TRUE(contains(missing.output, "missing.step: no such file")) << missing.output;
   const auto vtk = dir.write("bad.vtk", "# vtk DataFile Version 3.0\ntitle\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n0 0 0\n");
-  const Run truncated = run_cli("info " + vtk.string());
+  const CliRun truncated = run_cli("info " + vtk.string());
   EXPECT_EQ(truncated.code, 3);
   EXPECT_TRUE(contains(truncated.output, "bad.vtk:")) << truncated.output;
-  const Run directory = run_cli("info " + dir.path().string());
+  const CliRun directory = run_cli("info " + dir.path().string());
   EXPECT_EQ(directory.code, 3);
 }
 
 TEST(Cli, InfoPrintsTheReport) {
-  const Run text = run_cli("info " + dualblock::testing::shared_model("hexme/s01o_cube.geo").string() + " --tets 3000");
+  const CliRun text = run_cli("info " + dualblock::testing::shared_model("hexme/s01o_cube.geo").string() + " --tets 3000");
   ASSERT_EQ(text.code, 0) << text.output;
   EXPECT_TRUE(contains(text.output, "12 curves (12 sharp, 0 smooth, 0 seam), 6 surfaces, 1 volumes")) << text.output;
-  const Run json = run_cli("info " + dualblock::testing::shared_model("hexme/s01o_cube.geo").string() + " --tets 3000 --json");
+  const CliRun json = run_cli("info " + dualblock::testing::shared_model("hexme/s01o_cube.geo").string() + " --tets 3000 --json");
   ASSERT_EQ(json.code, 0) << json.output;
   const auto report = nlohmann::json::parse(json.output);
   EXPECT_EQ(report.at("geometry").at("vertices"), 8);
@@ -65,7 +66,7 @@ TEST(Cli, RunReportsTheFailingLine) {
   dualblock::testing::TempDir dir;
   dir.write("cube.geo", "SetFactory(\"OpenCASCADE\");\nBox(1) = {0,0,0,1,1,1};\n");
   const auto journal = dir.write("j.jsonl", "{\"cmd\":\"load\",\"path\":\"cube.geo\",\"tets\":1000}\n{\"cmd\":\"lod\"}\n");
-  const Run run = run_cli("run " + journal.string() + " --out " + (dir.path() / "out").string());
+  const CliRun run = run_cli("run " + journal.string() + " --out " + (dir.path() / "out").string());
   EXPECT_EQ(run.code, 3);
   EXPECT_TRUE(contains(run.output, "j.jsonl:2: unknown command 'lod'")) << run.output;
   // The report of what ran before the failure is written.
@@ -75,7 +76,7 @@ TEST(Cli, RunReportsTheFailingLine) {
 
 TEST(Cli, DemoWritesItsReport) {
   dualblock::testing::TempDir dir;
-  const Run run = run_cli("demo --out " + (dir.path() / "demo").string());
+  const CliRun run = run_cli("demo --out " + (dir.path() / "demo").string());
   ASSERT_EQ(run.code, 0) << run.output;
   std::ifstream in(dir.path() / "demo" / "report.json");
   const auto report = nlohmann::json::parse(in);

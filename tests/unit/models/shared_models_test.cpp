@@ -27,7 +27,8 @@ void expect_consistent(const Model& model) {
   const TetMesh& mesh = model.mesh;
   const GeometryModel& geo = model.geometry;
   ASSERT_GT(mesh.num_tets(), 0u);
-  EXPECT_TRUE(check_classification(mesh, geo).ok());
+  const Status check = check_classification(mesh, geo);
+  EXPECT_TRUE(check.ok()) << (check.ok() ? "" : check.error().message);
   // Every boundary vertex on a surface, curve or vertex; no interior vertex on the boundary.
   for (std::uint32_t v = 0; v < mesh.num_vertices(); ++v) {
     const auto& c = geo.vertex_classification[v];
