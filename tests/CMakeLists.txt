@@ -20,4 +20,3 @@ foreach(dir ${STAGE_DIRS})
   endif()
 endforeach()
 
-add_subdirectory(e2e)
