@@ -5,6 +5,11 @@ target_include_directories(dualblock_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${C
 target_link_libraries(dualblock_core PUBLIC TBB::tbb nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen
                                       PRIVATE gmsh::gmsh Threads::Threads)
 target_compile_options(dualblock_core PRIVATE -Wall -Wextra)
+# CHOLMOD (SuiteSparse, through Eigen/CholmodSupport) for the frame field's sparse solves.
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+target_include_directories(dualblock_core PRIVATE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(dualblock_core PRIVATE ${CHOLMOD_LIBRARY})
 
 # The embedded default model, compiled into the library so `dualblock demo` needs no file.
 file(READ ${PROJECT_SOURCE_DIR}/data/demo/part.geo DUALBLOCK_DEMO_GEO)

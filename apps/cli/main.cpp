@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dualblock/io/atomic_write.h"
+#include "dualblock/io/vtk_writer.h"
 #include "dualblock/session/demo_model.h"
 #include "dualblock/session/report.h"
 #include "dualblock/session/session.h"
@@ -80,6 +81,30 @@ int run_info(const std::string& model_path, std::optional<std::size_t> tets, std
   if (size) command["size"] = *size;
   command["feature_angle"] = feature_angle;
   if (auto ok = session.execute(command, fs::current_path()); !ok) return report_error(ok.error());
+  print_report(session.report(), common.json);
+  return kExitOk;
+}
+
+int run_frame(const std::string& model_path, std::optional<std::size_t> tets, std::optional<double> size,
+              const std::string& source, const std::string& output, const std::string& lines_output,
+              const CommonOptions& common) {
+  SessionOptions options;
+  options.callbacks = make_callbacks(common.quiet);
+  Session session(options);
+  nlohmann::json load = {{"cmd", "load"}, {"path", fs::absolute(model_path).string()}};
+  if (tets) load["tets"] = *tets;
+  if (size) load["size"] = *size;
+  if (auto ok = session.execute(load, fs::current_path()); !ok) return report_error(ok.error());
+  if (auto ok = session.execute({{"cmd", "frame"}, {"source", source}}, fs::current_path()); !ok)
+    return report_error(ok.error());
+  const Model& model = *session.model();
+  const FrameStage& frames = *session.frames();
+  if (!output.empty())
+    if (auto ok = write_frame_field_vtk(output, model.mesh, model.geometry, frames.field, &frames.singularities); !ok)
+      return report_error(ok.error());
+  if (!lines_output.empty())
+    if (auto ok = write_singularity_graph_vtk(lines_output, model.mesh, frames.singularities); !ok)
+      return report_error(ok.error());
   print_report(session.report(), common.json);
   return kExitOk;
 }
@@ -156,6 +181,18 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 180.0));
   info->add_flag("--json", common.json, "Print the report as JSON");
 
+  std::string frame_source = "generate", frame_output, lines_output;
+  auto* frame = app.add_subcommand("frame", "Compute (or read) the frame field of a model and its singularity graph");
+  frame->add_option("MODEL", model_path, "CAD or mesh file")->required();
+  auto* frame_tets = frame->add_option("--tets", tets, "Target tet count when meshing CAD")->check(CLI::PositiveNumber);
+  frame->add_option("--size", size, "Target element size when meshing CAD")->check(CLI::PositiveNumber)->excludes(frame_tets);
+  frame->add_option("--source", frame_source, "generate, or file (the frames stored in a GMDS .vtk)")
+      ->check(CLI::IsMember({"generate", "file"}))
+      ->capture_default_str();
+  frame->add_option("-o,--output", frame_output, "Write the field as legacy VTK (axes per vertex, singular tets)");
+  frame->add_option("--lines", lines_output, "Write the singular lines and points as VTK polylines");
+  frame->add_flag("--json", common.json, "Print the report as JSON");
+
   std::string journal, out_dir;
   auto* run = app.add_subcommand("run", "Run a journal (JSON lines of commands) and print the report");
   run->add_option("JOURNAL", journal, "Journal file (.jsonl)")->required();
@@ -176,6 +213,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*info) return run_info(model_path, tets, size, feature_angle, common);
+    if (*frame) return run_frame(model_path, tets, size, frame_source, frame_output, lines_output, common);
     if (*run) return run_journal_command(journal, out_dir, common);
     if (*demo) return run_demo(demo_out, common);
   } catch (const std::exception& e) {

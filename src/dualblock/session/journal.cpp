@@ -4,7 +4,10 @@
 #include <map>
 #include <sstream>
 
+#include <algorithm>
+
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 namespace dualblock {
 
@@ -15,6 +18,7 @@ enum class FieldType { string, positive_integer, positive_number, number };
 struct FieldSpec {
   FieldType type;
   bool required;
+  std::vector<std::string> choices = {};  // allowed values of a string field (empty: any)
 };
 
 const std::map<std::string, std::map<std::string, FieldSpec>>& vocabulary() {
@@ -24,6 +28,12 @@ const std::map<std::string, std::map<std::string, FieldSpec>>& vocabulary() {
         {"tets", {FieldType::positive_integer, false}},
         {"size", {FieldType::positive_number, false}},
         {"feature_angle", {FieldType::positive_number, false}}}},
+      {"frame",
+       {{"source", {FieldType::string, false, {"generate", "file"}}},
+        {"iterations", {FieldType::positive_integer, false}},
+        {"tolerance", {FieldType::positive_number, false}},
+        {"tau", {FieldType::positive_number, false}},
+        {"weights", {FieldType::string, false, {"uniform", "cotan"}}}}},
   };
   return commands;
 }
@@ -72,6 +82,10 @@ Status validate_command(const nlohmann::json& command) {
     if (!has_type(value, field->second.type))
       return input_error(fmt::format("'{}': field '{}' must be {}, got {}", spec->first, key,
                                      type_name(field->second.type), value.dump()));
+    const auto& choices = field->second.choices;
+    if (!choices.empty() && std::find(choices.begin(), choices.end(), value.get<std::string>()) == choices.end())
+      return input_error(fmt::format("'{}': field '{}' must be one of {}, got {}", spec->first, key,
+                                     fmt::join(choices, ", "), value.dump()));
   }
   for (const auto& [name, field] : spec->second)
     if (field.required && !command.contains(name))

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "dualblock/session/session.h"
+
 namespace dualblock {
 
 ClassificationCounts count_classification(const GeometryModel& geometry) {
@@ -65,6 +67,58 @@ nlohmann::json model_report(const Model& model) {
   return r;
 }
 
+namespace {
+const char* end_kind_name(LineEnd::Kind kind) {
+  switch (kind) {
+    case LineEnd::Kind::boundary: return "boundary";
+    case LineEnd::Kind::point: return "point";
+    case LineEnd::Kind::open: return "open";
+    case LineEnd::Kind::loop: return "loop";
+  }
+  return "?";
+}
+}  // namespace
+
+nlohmann::json frame_report(const FrameStage& stage) {
+  using nlohmann::json;
+  json r;
+  r["frame"] = {{"source", stage.field.source},
+                {"energy", stage.metrics.energy},
+                {"energy_per_edge", stage.metrics.energy_per_edge},
+                {"alignment_deg_max", stage.metrics.alignment_deg_max},
+                {"alignment_deg_mean", stage.metrics.alignment_deg_mean},
+                {"iterations", stage.metrics.iterations},
+                {"max_file_deviation_deg", stage.max_file_deviation_deg}};
+  const SingularityGraph& g = stage.singularities;
+  json lines = json::array();
+  for (const SingularLine& line : g.lines) {
+    json ends = json::array();
+    for (const LineEnd& end : line.ends) {
+      json e = {{"kind", end_kind_name(end.kind)}, {"at", {end.position[0], end.position[1], end.position[2]}}};
+      if (end.kind == LineEnd::Kind::point) e["point"] = end.point;
+      ends.push_back(e);
+    }
+    lines.push_back({{"valence", line.valence},
+                     {"mixed_3_5", line.mixed_3_5},
+                     {"tets", line.tets.size()},
+                     {"length", line.length},
+                     {"direction", {line.direction[0], line.direction[1], line.direction[2]}},
+                     {"ends", ends}});
+  }
+  json points = json::array();
+  for (const SingularPoint& p : g.points)
+    points.push_back({{"boundary", p.boundary}, {"tets", p.tets.size()}, {"at", {p.position[0], p.position[1], p.position[2]}},
+                      {"lines", p.lines}});
+  r["singularity"] = {{"singular_tets", g.singular_tets()},
+                      {"lines", g.lines.size()},
+                      {"points_interior", g.interior_points()},
+                      {"points_boundary", g.boundary_points()},
+                      {"lines_3_5", g.mixed_lines()},
+                      {"line_list", lines},
+                      {"point_list", points}};
+  return r;
+}
+
 std::string format_model_report(const nlohmann::json& r) {
   std::string out;
   const auto& m = r.at("mesh");
@@ -95,6 +149,23 @@ std::string format_model_report(const nlohmann::json& r) {
     out += fmt::format("gmsh            {} (Algorithm3D {}, {} threads, size {:.6g})\n",
                        r.at("gmsh").at("version").get<std::string>(), r.at("gmsh").at("algorithm3d").get<int>(),
                        r.at("gmsh").at("threads").get<int>(), r.at("gmsh").at("size").get<double>());
+  if (r.contains("frame")) {
+    const auto& f = r.at("frame");
+    const auto& s = r.at("singularity");
+    out += fmt::format("frame field     {}: {} iterations, energy per edge {:.3e}, boundary alignment max {:.3g} deg, mean {:.3g} deg, {:.2f} s\n",
+                       f.at("source").get<std::string>(), f.at("iterations").get<int>(), f.at("energy_per_edge").get<double>(),
+                       f.at("alignment_deg_max").get<double>(), f.at("alignment_deg_mean").get<double>(),
+                       r.at("timings_s").at("frame").get<double>());
+    out += fmt::format("singularities   {} singular tets, {} lines ({} of them 3-5), {} interior points, {} boundary points\n",
+                       s.at("singular_tets").get<std::size_t>(), s.at("lines").get<std::size_t>(),
+                       s.at("lines_3_5").get<std::size_t>(), s.at("points_interior").get<std::size_t>(),
+                       s.at("points_boundary").get<std::size_t>());
+    for (const auto& line : s.at("line_list"))
+      out += fmt::format("  line          valence {}{}, {} tets, length {:.4g}, ends {} / {}\n", line.at("valence").get<int>(),
+                         line.at("mixed_3_5").get<bool>() ? " (3-5)" : "", line.at("tets").get<std::size_t>(),
+                         line.at("length").get<double>(), line.at("ends")[0].at("kind").get<std::string>(),
+                         line.at("ends")[1].at("kind").get<std::string>());
+  }
   for (const auto& w : r.at("warnings")) out += "warning         " + w.get<std::string>() + "\n";
   return out;
 }

@@ -14,6 +14,11 @@ ClassificationCounts count_classification(const GeometryModel& geometry);
 // Keys: model, mesh, geometry, classification, bbox, volume, frames_present, timings_s, gmsh, warnings.
 nlohmann::json model_report(const Model& model);
 
+struct FrameStage;
+// Keys: frame.{source,energy_per_edge,alignment_deg_max,alignment_deg_mean,iterations,...},
+// singularity.{singular_tets,lines,points_interior,points_boundary,lines_3_5,line_list[]}.
+nlohmann::json frame_report(const FrameStage& stage);
+
 // A short human-readable rendering of model_report's keys.
 std::string format_model_report(const nlohmann::json& report);
 

@@ -9,13 +9,25 @@
 
 #include "dualblock/core/error.h"
 #include "dualblock/core/log.h"
+#include "dualblock/frame/generate_frame_field.h"
 #include "dualblock/io/load_model.h"
 #include "dualblock/io/model.h"
+#include "dualblock/singularity/singularity_graph.h"
 
 namespace dualblock {
 
+// A frame field with its metrics and its singularity graph.
+struct FrameStage {
+  FrameField field;
+  FrameFieldMetrics metrics;
+  SingularityGraph singularities;
+  double max_file_deviation_deg = 0;  // source "file": largest re-orthonormalisation correction
+  double seconds = 0;                 // frame field + singularity detection
+};
+
 struct SessionOptions {
   LoadOptions load;     // defaults for "load" (a command's own fields win)
+  FrameFieldOptions frame;  // defaults for "frame"
   Callbacks callbacks;  // progress and messages
 };
 
@@ -27,14 +39,17 @@ class Session {
   Status execute(const nlohmann::json& command, const std::filesystem::path& base_dir);
 
   const Model* model() const { return model_.get(); }
+  const FrameStage* frames() const { return frames_.get(); }
   // The report of everything computed so far (keys of docs/journal.md).
   nlohmann::json report() const;
 
  private:
   Status load(const nlohmann::json& command, const std::filesystem::path& base_dir);
+  Status frame(const nlohmann::json& command);
 
   SessionOptions options_;
   std::shared_ptr<const Model> model_;
+  std::shared_ptr<const FrameStage> frames_;  // downstream of model_: reset when it changes
 };
 
 struct JournalRunResult {

@@ -1,0 +1,289 @@
+#include "dualblock/blocks/block_structure.h"
+
+#include <algorithm>
+#include <limits>
+#include <map>
+
+#include <fmt/format.h>
+
+namespace dualblock {
+
+namespace {
+
+constexpr std::array<std::array<int, 3>, 8> kHexCornerNeighbours = {
+    {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7}, {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}}};
+constexpr std::array<std::array<int, 4>, 6> kHexFaces = {
+    {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}}};
+constexpr std::array<std::array<int, 2>, 12> kHexEdges = {
+    {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}}};
+// VTK corner index of octant (i, j, k).
+constexpr std::array<int, 8> kOctantCorner = {0, 1, 3, 2, 4, 5, 7, 6};  // index i + 2j + 4k
+
+std::string point_text(const Vec3& p) { return fmt::format("({:.4g}, {:.4g}, {:.4g})", p[0], p[1], p[2]); }
+
+// The surfaces and curves a classified point lies on.
+void entities_of(const GeometryModel& geometry, const Classification& c, std::vector<std::uint32_t>& surfaces,
+                 std::vector<std::uint32_t>& curves) {
+  surfaces.clear();
+  curves.clear();
+  if (c.dim == 0) {
+    for (CurveId curve : geometry.vertices[c.id].curves) {
+      curves.push_back(curve.value);
+      for (SurfaceId s : geometry.curves[curve.index()].surfaces) surfaces.push_back(s.value);
+    }
+  } else if (c.dim == 1) {
+    curves.push_back(c.id);
+    for (SurfaceId s : geometry.curves[c.id].surfaces) surfaces.push_back(s.value);
+  } else if (c.dim == 2) {
+    surfaces.push_back(c.id);
+  }
+  std::sort(surfaces.begin(), surfaces.end());
+  surfaces.erase(std::unique(surfaces.begin(), surfaces.end()), surfaces.end());
+  std::sort(curves.begin(), curves.end());
+  curves.erase(std::unique(curves.begin(), curves.end()), curves.end());
+}
+
+std::vector<std::uint32_t> intersect(const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) {
+  std::vector<std::uint32_t> out;
+  std::set_intersection(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(out));
+  return out;
+}
+
+PrimalNode place_node(const GeometryModel& geometry, const BoundaryProjector& projector, const DualZone& zone,
+                      std::uint32_t z) {
+  PrimalNode node;
+  node.zone = z;
+  node.position = zone.centre;
+  node.on = Classification{3, 0};
+  if (zone.dim == 0 && !zone.entities.empty()) {
+    // Prefer a corner: it is what the zone stands for.
+    const std::uint32_t v = zone.corners.empty() ? zone.entities.front() : zone.corners.front().value;
+    node.position = geometry.vertices[v].position;
+    node.on = Classification{0, v};
+  } else if (zone.dim == 1 || zone.dim == 2) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::uint32_t id : zone.entities) {
+      const ProjectionResult r = zone.dim == 1 ? projector.project_on_curve(CurveId(id), zone.centre)
+                                               : projector.project_on_surface(SurfaceId(id), zone.centre);
+      if (r.distance < best) {
+        best = r.distance;
+        node.position = r.point;
+        node.on = Classification{zone.dim, id};
+      }
+    }
+  }
+  return node;
+}
+
+// The sheet piece in tet t and a point on it (mean of its cuts on t's edges).
+bool piece_plane(const TetMesh& mesh, const DualSheet& sheet, TetId t, std::uint32_t piece, Vec3& point, Vec3& normal) {
+  auto it = std::lower_bound(sheet.pieces.begin(), sheet.pieces.end(), std::make_pair(t.value, piece),
+                             [](const SheetTetPiece& p, const std::pair<std::uint32_t, std::uint32_t>& key) {
+                               return std::make_pair(p.tet.value, p.piece) < key;
+                             });
+  if (it == sheet.pieces.end() || it->tet != t || it->piece != piece) return false;
+  normal = it->normal;
+  Vec3 sum{0, 0, 0};
+  int n = 0;
+  for (int e = 0; e < 6; ++e) {
+    const EdgeId edge = mesh.tet_edge(t, e);
+    auto c = std::lower_bound(sheet.cuts.begin(), sheet.cuts.end(), std::make_pair(edge.value, piece),
+                              [](const EdgeCut& cut, const std::pair<std::uint32_t, std::uint32_t>& key) {
+                                return std::make_pair(cut.edge.value, cut.piece) < key;
+                              });
+    if (c != sheet.cuts.end() && c->edge == edge && c->piece == piece) {
+      sum = sum + c->point;
+      ++n;
+    }
+  }
+  point = n > 0 ? (1.0 / n) * sum : mesh.tet_centroid(t);
+  return true;
+}
+
+}  // namespace
+
+double hex_min_scaled_jacobian(const std::array<Vec3, 8>& p) {
+  double worst = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 8; ++i) {
+    const auto& nb = kHexCornerNeighbours[i];
+    const Vec3 a = p[nb[0]] - p[i], b = p[nb[1]] - p[i], c = p[nb[2]] - p[i];
+    const double la = norm(a), lb = norm(b), lc = norm(c);
+    const double j = la > 0 && lb > 0 && lc > 0 ? dot(cross(a, b), c) / (la * lb * lc) : 0.0;
+    worst = std::min(worst, j);
+  }
+  return worst;
+}
+
+std::size_t BlockStructure::used_nodes() const {
+  std::vector<std::uint32_t> used;
+  for (const Block& b : blocks) used.insert(used.end(), b.nodes.begin(), b.nodes.end());
+  std::sort(used.begin(), used.end());
+  return static_cast<std::size_t>(std::unique(used.begin(), used.end()) - used.begin());
+}
+
+std::size_t BlockStructure::boundary_faces() const {
+  return static_cast<std::size_t>(
+      std::count_if(faces.begin(), faces.end(), [](const BlockFace& f) { return f.blocks[1] == UINT32_MAX; }));
+}
+
+Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
+                                        const BoundaryProjector& projector, const std::vector<SheetRef>& sheets,
+                                        const DualStructure& dual, const BlockOptions&) {
+  BlockStructure out;
+  out.nodes.reserve(dual.zones.size());
+  for (std::uint32_t z = 0; z < dual.zones.size(); ++z) out.nodes.push_back(place_node(geometry, projector, dual.zones[z], z));
+
+  std::map<std::uint32_t, const DualSheet*> sheet_by_id;
+  for (const SheetRef& s : sheets) sheet_by_id[s.id] = s.sheet;
+
+  for (std::uint32_t n = 0; n < dual.nodes.size(); ++n) {
+    const DualNode& node = dual.nodes[n];
+    const std::string node_text = fmt::format("dual node {} (sheets {}, {} and {} at {})", n, node.label[0].sheet,
+                                              node.label[1].sheet, node.label[2].sheet, point_text(node.centre));
+    // The local plane of each of the three sheets at the node.
+    std::array<Vec3, 3> plane_point{}, plane_normal{};
+    for (int k = 0; k < 3; ++k) {
+      const DualSheet* sheet = sheet_by_id.at(node.label[k].sheet);
+      bool found = false;
+      for (TetId t : node.tets)
+        if (piece_plane(mesh, *sheet, t, node.label[k].piece, plane_point[k], plane_normal[k])) {
+          found = true;
+          break;
+        }
+      if (!found) return internal_error(node_text + ": a sheet of its label does not cross its tets");
+    }
+    // Candidate zones: those bounded by the three sheets; keep the 8 nearest (section 5.3).
+    struct Candidate {
+      double distance;
+      std::uint32_t zone;
+      Vec3 nearest;
+    };
+    std::vector<Candidate> candidates;
+    for (std::uint32_t z = 0; z < dual.zones.size(); ++z) {
+      const DualZone& zone = dual.zones[z];
+      bool has_all = true;
+      for (const auto& m : node.label)
+        has_all = has_all && std::binary_search(zone.bounding_sheets.begin(), zone.bounding_sheets.end(), m.sheet);
+      if (!has_all) continue;
+      Candidate c{std::numeric_limits<double>::infinity(), z, {}};
+      for (TetId t : zone.tets) {
+        const Vec3 centroid = mesh.tet_centroid(t);
+        const double d = norm(centroid - node.centre);
+        if (d < c.distance) c.distance = d, c.nearest = centroid;
+      }
+      candidates.push_back(c);
+    }
+    if (candidates.size() < 8)
+      return input_error(fmt::format("{}: only {} zones lie around it, a block needs 8: a sheet there ends or is "
+                                     "missing (check the sheets' stops)",
+                                     node_text, candidates.size()));
+    std::sort(candidates.begin(), candidates.end(),
+              [](const Candidate& a, const Candidate& b) { return std::tie(a.distance, a.zone) < std::tie(b.distance, b.zone); });
+    candidates.resize(8);
+
+    // Right-handed axes: flip the third sheet's side if the three normals are left-handed.
+    const double handedness = dot(cross(plane_normal[0], plane_normal[1]), plane_normal[2]);
+    Block block;
+    block.dual_node = n;
+    std::array<bool, 8> filled{};
+    for (const Candidate& c : candidates) {
+      int octant = 0;
+      for (int k = 0; k < 3; ++k) {
+        double side = dot(c.nearest - plane_point[k], plane_normal[k]);
+        if (k == 2 && handedness < 0) side = -side;
+        if (side > 0) octant |= 1 << k;
+      }
+      const int corner = kOctantCorner[octant];
+      if (filled[corner])
+        return input_error(fmt::format("{}: zones {} and another one lie on the same side of all three sheets; the "
+                                       "sheets do not cross cleanly there",
+                                       node_text, c.zone));
+      filled[corner] = true;
+      block.nodes[corner] = c.zone;
+    }
+    std::array<Vec3, 8> corners;
+    for (int i = 0; i < 8; ++i) corners[i] = out.nodes[block.nodes[i]].position;
+    block.min_corner_jacobian = hex_min_scaled_jacobian(corners);
+    out.blocks.push_back(block);
+  }
+
+  // Faces and edges, shared by key.
+  std::map<std::array<std::uint32_t, 4>, std::uint32_t> face_index;
+  std::map<std::array<std::uint32_t, 2>, std::uint32_t> edge_index;
+  for (std::uint32_t b = 0; b < out.blocks.size(); ++b) {
+    const Block& block = out.blocks[b];
+    for (const auto& f : kHexFaces) {
+      std::array<std::uint32_t, 4> nodes{block.nodes[f[0]], block.nodes[f[1]], block.nodes[f[2]], block.nodes[f[3]]};
+      auto key = nodes;
+      std::sort(key.begin(), key.end());
+      auto [it, inserted] = face_index.try_emplace(key, static_cast<std::uint32_t>(out.faces.size()));
+      if (inserted) {
+        BlockFace face;
+        face.nodes = nodes;
+        face.blocks[0] = b;
+        out.faces.push_back(face);
+      } else {
+        BlockFace& face = out.faces[it->second];
+        if (face.blocks[1] == UINT32_MAX)
+          face.blocks[1] = b;
+        else
+          out.conformity_problems.push_back(fmt::format("block face ({}, {}, {}, {}) is shared by more than two blocks",
+                                                        nodes[0], nodes[1], nodes[2], nodes[3]));
+      }
+    }
+    for (const auto& e : kHexEdges) {
+      std::array<std::uint32_t, 2> key{std::min(block.nodes[e[0]], block.nodes[e[1]]), std::max(block.nodes[e[0]], block.nodes[e[1]])};
+      if (edge_index.try_emplace(key, static_cast<std::uint32_t>(out.edges.size())).second) out.edges.push_back({key, {}});
+    }
+  }
+
+  std::vector<std::uint32_t> s0, c0, s1, c1;
+  for (BlockFace& face : out.faces) {
+    face.on = Classification{3, 0};
+    if (face.blocks[1] != UINT32_MAX) continue;
+    std::vector<std::uint32_t> common;
+    for (int k = 0; k < 4; ++k) {
+      entities_of(geometry, out.nodes[face.nodes[k]].on, s0, c0);
+      common = k == 0 ? s0 : intersect(common, s0);
+    }
+    if (common.size() >= 1) {
+      face.on = Classification{2, common.front()};
+    } else {
+      out.conformity_problems.push_back(fmt::format(
+          "block face ({}, {}, {}, {}) of block {} bounds only one block but lies on no surface: the blocks leave a gap",
+          face.nodes[0], face.nodes[1], face.nodes[2], face.nodes[3], face.blocks[0]));
+    }
+  }
+  // Edges: on a curve both ends share; else on the surface of a boundary face holding them; else interior.
+  std::map<std::array<std::uint32_t, 2>, std::uint32_t> edge_surface;
+  for (const BlockFace& face : out.faces) {
+    if (face.on.dim != 2) continue;
+    for (int k = 0; k < 4; ++k) {
+      const std::uint32_t a = face.nodes[k], b = face.nodes[(k + 1) % 4];
+      edge_surface[{std::min(a, b), std::max(a, b)}] = face.on.id;
+    }
+  }
+  for (BlockEdge& edge : out.edges) {
+    entities_of(geometry, out.nodes[edge.nodes[0]].on, s0, c0);
+    entities_of(geometry, out.nodes[edge.nodes[1]].on, s1, c1);
+    const auto curves = intersect(c0, c1);
+    auto surface = edge_surface.find(edge.nodes);
+    if (!curves.empty() && surface != edge_surface.end())
+      edge.on = Classification{1, curves.front()};
+    else if (surface != edge_surface.end())
+      edge.on = Classification{2, surface->second};
+    else
+      edge.on = Classification{3, 0};
+  }
+
+  out.min_corner_jacobian = out.blocks.empty() ? 0 : std::numeric_limits<double>::infinity();
+  for (const Block& b : out.blocks) out.min_corner_jacobian = std::min(out.min_corner_jacobian, b.min_corner_jacobian);
+  for (const Block& b : out.blocks)
+    if (b.min_corner_jacobian <= 0)
+      out.conformity_problems.push_back(fmt::format("block {} (dual node {}) is inverted: min corner scaled Jacobian {:.3g}",
+                                                    &b - out.blocks.data(), b.dual_node, b.min_corner_jacobian));
+  out.conforming = out.conformity_problems.empty();
+  return out;
+}
+
+}  // namespace dualblock

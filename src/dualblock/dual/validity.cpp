@@ -1,0 +1,181 @@
+#include "dualblock/dual/validity.h"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+namespace dualblock {
+
+namespace {
+
+// "3 and 7", "3, 5 and 7".
+template <class T>
+std::string list_text(const std::vector<T>& ids) {
+  std::string out;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (i > 0) out += i + 1 == ids.size() ? " and " : ", ";
+    out += fmt::format("{}", ids[i]);
+  }
+  return out;
+}
+
+// A point on the sheet piece in tet t: the mean of its cut points on t's edges.
+bool piece_point(const TetMesh& mesh, const DualSheet& sheet, TetId t, std::uint32_t piece, Vec3& out) {
+  Vec3 sum{0, 0, 0};
+  int n = 0;
+  for (int e = 0; e < 6; ++e) {
+    const EdgeId edge = mesh.tet_edge(t, e);
+    auto it = std::lower_bound(sheet.cuts.begin(), sheet.cuts.end(), std::make_pair(edge.value, piece),
+                               [](const EdgeCut& c, const std::pair<std::uint32_t, std::uint32_t>& key) {
+                                 return std::make_pair(c.edge.value, c.piece) < key;
+                               });
+    if (it != sheet.cuts.end() && it->edge == edge && it->piece == piece) {
+      sum = sum + it->point;
+      ++n;
+    }
+  }
+  if (n == 0) return false;
+  out = (1.0 / n) * sum;
+  return true;
+}
+
+}  // namespace
+
+ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry, const SingularityGraph& singularities,
+                              const std::vector<SheetRef>& sheets, const DualStructure& dual,
+                              const ValidityOptions& options) {
+  ValidityReport report;
+  report.dual_nodes = dual.nodes.size();
+  auto& out = report.violations;
+
+  // Rule 1: at least one dual node.
+  if (dual.nodes.empty()) {
+    Violation v;
+    v.rule = 1;
+    const auto bb = mesh.bounding_box();
+    v.at = {(bb[0] + bb[3]) / 2, (bb[1] + bb[4]) / 2, (bb[2] + bb[5]) / 2};
+    v.message = sheets.size() < 3
+                    ? fmt::format("no three sheets meet anywhere: there {} {} sheet{}, a block needs three crossing ones",
+                                  sheets.size() == 1 ? "is" : "are", sheets.size(), sheets.size() == 1 ? "" : "s")
+                    : "no three sheets meet anywhere: add a sheet that crosses two existing crossing sheets";
+    for (const SheetRef& s : sheets) v.entities.push_back({"sheet", s.id});
+    out.push_back(std::move(v));
+  }
+
+  auto counted_lines = [&](const DualZone& zone) {
+    std::vector<std::uint32_t> lines;
+    for (std::uint32_t l : zone.lines)
+      if (!(options.relax_3_5_lines && singularities.lines[l].mixed_3_5)) lines.push_back(l);
+    return lines;
+  };
+  auto counted_points = [&](const DualZone& zone, bool boundary) {
+    std::vector<std::uint32_t> points;
+    for (std::uint32_t p : zone.points) {
+      const SingularPoint& point = singularities.points[p];
+      if (point.boundary != boundary) continue;
+      if (options.relax_3_5_lines && !point.lines.empty() &&
+          std::all_of(point.lines.begin(), point.lines.end(), [&](std::uint32_t l) { return singularities.lines[l].mixed_3_5; }))
+        continue;
+      points.push_back(p);
+    }
+    return points;
+  };
+
+  std::vector<Violation> by_rule[8];
+  for (std::uint32_t z = 0; z < dual.zones.size(); ++z) {
+    const DualZone& zone = dual.zones[z];
+    if (zone.boundary()) {
+      const auto points = counted_points(zone, true);
+      // Rule 2: at most one geometric vertex or one boundary singular point.
+      if (zone.corners.size() + points.size() > 1) {
+        Violation v{2, "", {z}, {}, zone.inside};
+        std::vector<std::uint32_t> ids;
+        for (GeomVertexId g : zone.corners) {
+          ids.push_back(g.value);
+          v.entities.push_back({"vertex", g.value});
+        }
+        for (std::uint32_t p : points) v.entities.push_back({"singular_point", p});
+        std::string what;
+        if (!ids.empty()) what = fmt::format("geometric vertices {}", list_text(ids));
+        if (ids.size() == 1) {
+          const Vec3& p = geometry.vertices[ids[0]].position;
+          what = fmt::format("geometric vertex {} at ({:.4g}, {:.4g}, {:.4g})", ids[0], p[0], p[1], p[2]);
+        }
+        if (!points.empty())
+          what += fmt::format("{}boundary singular point{} {}", what.empty() ? "" : " and ", points.size() > 1 ? "s" : "",
+                              list_text(points));
+        v.message = fmt::format("zone {} contains {}: add a sheet between them", z, what);
+        by_rule[2].push_back(std::move(v));
+      }
+      // Rule 3: a zone holding a boundary singular point does not lie along a curve.
+      if (!points.empty() && !zone.sharp_curves.empty()) {
+        Violation v{3, "", {z}, {}, zone.inside};
+        std::vector<std::uint32_t> curves;
+        for (CurveId c : zone.sharp_curves) {
+          curves.push_back(c.value);
+          v.entities.push_back({"curve", c.value});
+        }
+        for (std::uint32_t p : points) v.entities.push_back({"singular_point", p});
+        v.message = fmt::format("zone {} holds boundary singular point {} and lies along curve{} {}: add a sheet "
+                                "separating the point from the curve",
+                                z, list_text(points), curves.size() > 1 ? "s" : "", list_text(curves));
+        by_rule[3].push_back(std::move(v));
+      }
+    } else {
+      const auto points = counted_points(zone, false);
+      const auto lines = counted_lines(zone);
+      // Rule 4: at most one singular point inside.
+      if (points.size() > 1) {
+        Violation v{4, "", {z}, {}, zone.inside};
+        for (std::uint32_t p : points) v.entities.push_back({"singular_point", p});
+        v.message = fmt::format("zone {} contains singular points {}: add a sheet between them", z, list_text(points));
+        by_rule[4].push_back(std::move(v));
+      }
+      // Rule 5: without a singular point, crossed by one singular line at most.
+      if (points.empty() && lines.size() > 1) {
+        Violation v{5, "", {z}, {}, zone.inside};
+        for (std::uint32_t l : lines) v.entities.push_back({"singular_line", l});
+        v.message = fmt::format("zone {} is crossed by singular lines {}: add a sheet between them", z, list_text(lines));
+        by_rule[5].push_back(std::move(v));
+      }
+    }
+    if (zone.bounding_sheets.empty() && !sheets.empty()) {
+      Violation v{6, fmt::format("zone {} touches no sheet: it is cut off from the dual structure", z), {z}, {}, zone.inside};
+      by_rule[6].push_back(std::move(v));
+    }
+  }
+
+  // A sheet bounding no zone on one side (it runs against another sheet or the boundary).
+  for (const SheetRef& ref : sheets) {
+    bool side[2] = {false, false};
+    Vec3 at{0, 0, 0};
+    bool have_at = false;
+    for (const SheetTetPiece& piece : ref.sheet->pieces) {
+      Vec3 p;
+      if (!piece_point(mesh, *ref.sheet, piece.tet, piece.piece, p)) continue;
+      if (!have_at) at = p, have_at = true;
+      for (int f = 0; f < 4; ++f) {
+        const TetId u = mesh.tet_neighbour(piece.tet, f);
+        if (!u.valid() || dual.tet_zone[u.index()] == UINT32_MAX) continue;
+        side[dot(mesh.tet_centroid(u) - p, piece.normal) > 0 ? 1 : 0] = true;
+      }
+      if (side[0] && side[1]) break;
+    }
+    if (side[0] && side[1]) continue;
+    Violation v{7, "", {}, {{"sheet", ref.id}}, at};
+    v.message = !side[0] && !side[1]
+                    ? fmt::format("sheet {} bounds no zone on either side", ref.id)
+                    : fmt::format("sheet {} bounds no zone on its {} side: it runs against another sheet or the boundary "
+                                  "with no tets between them",
+                                  ref.id, side[0] ? "positive" : "negative");
+    by_rule[7].push_back(std::move(v));
+  }
+
+  for (auto& rule : by_rule)
+    for (auto& v : rule) out.push_back(std::move(v));
+  report.valid = out.empty();
+  return report;
+}
+
+}  // namespace dualblock

@@ -1,0 +1,25 @@
+#pragma once
+// Legacy ASCII VTK output, readable by ParaView and by read_vtk.
+#include <filesystem>
+
+#include "dualblock/core/error.h"
+#include "dualblock/frame/frame_field.h"
+#include "dualblock/geometry/geometry_model.h"
+#include "dualblock/mesh/tet_mesh.h"
+#include "dualblock/singularity/singularity_graph.h"
+
+namespace dualblock {
+
+// The tet mesh with, per vertex, the three frame axes as VECTORS FF_X_POS, FF_Y_POS, FF_Z_POS and
+// the GMDS boundary colours (BND_VERTEX/CURVE/SURFACE_COLOR: entity index + 1, 0 when not on one);
+// per tet, `sing_tet` (1 singular, 0 regular), `singularity_class` (0 regular, 1 line, 2 line end,
+// 3 point) and `singular_line` (line index, -1 none). `graph` may be null (cell data omitted).
+// Written atomically.
+Status write_frame_field_vtk(const std::filesystem::path& path, const TetMesh& mesh, const GeometryModel& geometry,
+                             const FrameField& field, const SingularityGraph* graph);
+
+// The singular lines as polylines through their tets' centroids (cell data: line index, valence,
+// 3-5 flag) and the singular points as vertices (cell data: point index, boundary flag).
+Status write_singularity_graph_vtk(const std::filesystem::path& path, const TetMesh& mesh, const SingularityGraph& graph);
+
+}  // namespace dualblock

@@ -1,0 +1,181 @@
+#pragma once
+// A dual sheet traced along the frame field (paper section 3): the tets it crosses, its cut points
+// on mesh edges, a normal per crossed tet, and a watertight triangulated surface for display.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dualblock/core/error.h"
+#include "dualblock/core/ids.h"
+#include "dualblock/core/vec3.h"
+#include "dualblock/frame/frame_field.h"
+#include "dualblock/geometry/geometry_model.h"
+#include "dualblock/mesh/tet_mesh.h"
+#include "dualblock/singularity/singularity_graph.h"
+
+namespace dualblock {
+
+struct SheetOptions {
+  // lambda_t. Vertex sides recorded by waves <= i+1-lambda_t belong to the already swept sheet: a
+  // front of wave i+1 reaching such a vertex with a normal that differs by more than
+  // self_intersection_angle_deg is crossing an older part of its own sheet (a new piece starts
+  // there); with a close normal it merges into it. Sides recorded by the last lambda_t-1 waves are
+  // always shared (neighbouring fronts of one sheet). 0 disables the test.
+  int topological_filter = 2;
+  // lambda_g: the turn of the sheet between the piece a front comes from and the piece it creates
+  // (section 3.2: the sheet may not turn by 90 degrees and come back): with g the unit normals of the
+  // pieces' cut polygons (geometry only, not the field), the new piece's cuts continue the front only
+  // when g_prev . g_new > lambda_g. Measured between successive pieces rather than on the raw point
+  // chain p_{i-2} -> p_{i-1} -> p_i: on a tet mesh the face traces around one cut edge fan out by about
+  // 60 degrees, so the chain turns by 120 degrees even on a flat sheet (it dropped 60% of a plane).
+  // A dropped cut stays in the sheet; a tet reached by no other front gives a `filtered` stop.
+  // A value <= -1 disables the filter.
+  double geometric_filter = 0.2;
+  double line_crossing_angle_deg = 45.0;  // cross a singular line when normal and line are within this
+  std::size_t max_waves = 100000;    // bound on the breadth-first loop
+  // A front reaching a tet whose vertex sides were set by an older part of the sheet (see
+  // topological_filter) with a normal more than this apart starts a new piece there.
+  double self_intersection_angle_deg = 45.0;
+  // A cut within vertex_snap (relative to the edge length) of a vertex is a cut through the vertex:
+  // resolved symbolically (the vertex lies on the positive side of the sheet) and the cut is clamped
+  // into [vertex_snap / 1000, 1 - vertex_snap / 1000], well inside the band, so that a trace leaving
+  // such a cut sees the next vertex on the sheet as on the sheet too. The mesh is never modified.
+  double vertex_snap = 1e-9;
+  // Runge-Kutta inside a face: the step is at most this fraction of the face's longest edge, and a
+  // trace gives up (the cut then follows the local plane) after max_face_steps steps.
+  double face_step = 0.5;
+  int max_face_steps = 64;
+};
+
+enum class SheetKind : std::uint8_t { field, boundary };
+enum class SheetStatus : std::uint8_t { closed, stopped };
+
+struct SheetStop {
+  // singular_point, singular_line: a front reached a singular tet it may not cross.
+  // boundary_layer_end: a boundary sheet's front left its layer (at a sharp curve): not a failure.
+  // wave_limit: max_waves reached. filtered: a tet around a cut edge that no front reached because
+  // the geometric filter dropped the cuts leading to it (the sheet is open there).
+  enum class Reason : std::uint8_t { singular_point, singular_line, boundary_layer_end, wave_limit, filtered } reason;
+  TetId tet;                         // the singular (or last) tet the front reached (first one, by wave then id)
+  std::uint32_t singular_entity = UINT32_MAX;  // point or line index in the SingularityGraph
+  Vec3 at{};                         // where (tet centroid)
+  std::string message;               // plain words, e.g. "front stopped at singular point 2 (0.5, 0.5, 0.5)"
+  std::size_t tets = 1;              // distinct tets where fronts stopped for this reason and entity
+};
+const char* to_string(SheetStop::Reason reason);
+
+// One piece of the sheet inside one tet (a tet may hold two pieces of a self-intersecting sheet).
+struct SheetTetPiece {
+  TetId tet;
+  std::uint32_t piece = 0;           // 0, or 1.. for further pieces of the same sheet in this tet
+  Vec3 normal{};                     // sheet normal in this tet (unit)
+  std::uint32_t wave = 0;            // breadth-first wave that reached it
+  std::uint32_t layer = 0;           // part of the sheet (a new one starts where the sheet crosses itself)
+  std::array<std::uint32_t, 4> cuts{UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX};  // indices into DualSheet::cuts
+  std::uint8_t num_cuts = 0;         // 3 (triangle) or 4 (quad)
+};
+
+// A cut of a mesh edge by one piece: the point at parameter t from the edge's first (lower id) vertex.
+// t is strictly inside (0,1): cuts through a vertex are resolved by symbolic perturbation.
+struct EdgeCut {
+  EdgeId edge;
+  std::uint32_t piece = 0;           // 0, or 1.. for further cuts of the same edge (other layers)
+  double t = 0.5;
+  Vec3 point{};
+  Vec3 normal{};                     // sheet normal at the cut (unit, matched to its predecessor)
+  std::uint32_t layer = 0;
+  std::uint32_t wave = 0;
+};
+
+struct DualSheet {
+  SheetKind kind = SheetKind::field;
+  SheetStatus status = SheetStatus::closed;
+  std::vector<SheetTetPiece> pieces;   // sorted by (tet, piece)
+  std::vector<EdgeCut> cuts;           // sorted by (edge, piece)
+  std::vector<SheetStop> stops;
+  std::size_t self_intersections = 0;  // tets holding more than one piece
+  TetId start_tet;
+  Vec3 start_point{};                  // the first cut plane goes through it (the start tet's centre by default)
+  Vec3 start_normal{};                 // the frame axis closest to the requested direction there
+  std::size_t waves = 0;               // breadth-first waves run
+  std::size_t layers = 1;              // parts of the sheet (1 + sheet self-crossings)
+  std::size_t filtered_cuts = 0;       // cuts the geometric filter kept from propagating
+  std::size_t snapped_cuts = 0;        // cuts through a vertex resolved by the symbolic perturbation
+  // Display surface: one point per edge cut (shared between adjacent tets, so it is watertight
+  // across shared faces), triangles (1 or 2 per tet piece), oriented along the piece normal.
+  std::vector<Vec3> surface_points;
+  std::vector<std::array<std::uint32_t, 3>> surface_triangles;
+  double seconds = 0;
+
+  // Distinct tets crossed (sorted).
+  std::vector<TetId> tets() const;
+};
+
+// Point location over the tet mesh (a bounding-volume tree over tets), built once per mesh.
+class TetLocator {
+ public:
+  explicit TetLocator(const TetMesh& mesh);  // keeps a reference; O(#T log #T)
+  // The tet containing p (barycentric test with tolerance; on a shared face or edge, the tet with the
+  // largest smallest barycentric coordinate, then the lowest id), or the nearest tet when p is
+  // outside. Cost: O(log #T) typical.
+  TetId locate(const Vec3& p) const;
+  bool inside(const Vec3& p) const;
+  const TetMesh& mesh() const { return *mesh_; }
+
+ private:
+  struct Hit {
+    TetId tet;
+    double min_barycentric = -1e300;
+  };
+  Hit containing(const Vec3& p) const;
+  TetId nearest(const Vec3& p) const;
+
+  const TetMesh* mesh_;
+  std::vector<std::uint32_t> order_;          // tets in leaf order
+  std::vector<std::array<double, 6>> boxes_;  // per node: {xmin, ymin, zmin, xmax, ymax, zmax}
+  std::vector<std::uint32_t> nodes_;          // per node: leaf begin, leaf end (equal: inner node), left child (right = left + 1)
+  double tolerance_ = 0;                       // barycentric tolerance
+};
+
+// Algorithms 1 and 2 of the paper from tet `start` with requested normal direction `direction`
+// (the sheet normal is the frame axis closest to it, interpolated at the tet centre).
+// Errors: start is singular (the message names the nearest regular tet), a zero direction.
+// Cost: O(crossed tets). Deterministic for any thread count.
+Expected<DualSheet> trace_sheet(const TetMesh& mesh, const FrameField& field, const SingularityGraph& singularities,
+                                TetId start, const Vec3& direction, const SheetOptions& options = {});
+
+// The same from a picked point: the tet containing it (TetLocator), the frame interpolated at the
+// point, and the first cut plane through the point instead of the tet centre.
+// Errors: the point is outside the mesh (names the nearest tet), the tet is singular, a zero direction.
+Expected<DualSheet> trace_sheet(const TetMesh& mesh, const FrameField& field, const SingularityGraph& singularities,
+                                const TetLocator& locator, const Vec3& point, const Vec3& direction,
+                                const SheetOptions& options = {});
+
+// The nearest regular tet to a singular one: breadth-first over face neighbours through the singular
+// cluster holding `tet`, the regular tet with the closest centroid (ties: lower id). `tet` itself
+// when it is regular; invalid when no regular tet is reachable.
+TetId nearest_regular_tet(const TetMesh& mesh, const SingularityGraph& singularities, TetId tet);
+
+// Boundary sheet (paper section 6.1): from boundary face `face`, normal = the frame axis closest to
+// the outward surface normal; the sheet stays in the layer of tets along that surface and the smooth
+// surfaces joined to it, and ends at sharp curves.
+// Layer: the surfaces reached from face's surface through smooth and seam curves (transitively); a
+// vertex is on the layer when it lies on the closure of those surfaces (classified on one of them,
+// on a curve bounding one of them, or on a geometric vertex of such a curve); a tet is in the layer
+// when it has such a vertex. The sheet separates the layer's vertices (its positive side) from all
+// others: it crosses exactly the layer tets that also have a vertex off the layer, i.e. the first
+// layer of tets along the surfaces, watertight whatever the mesh, and ends where the surfaces meet
+// another surface at a sharp curve (on that surface's boundary faces next to the curve). Its cuts are
+// at the edge midpoints; its normals follow the field (the axis matched continuously from the
+// start). The closure matters along sharp curves: there the first-layer tets may touch the surface
+// only through the curve's vertices. Singular tets are handled as in trace_sheet; a front reaching a
+// tet outside the layer (which the construction prevents) would end with a boundary_layer_end stop,
+// which keeps the status closed. The start is the face's tet, or when all its vertices are on the
+// layer, the first such crossed regular tet in breadth-first order over face neighbours.
+// Errors: as trace_sheet; geometry without face_surface for this mesh; a face on no surface.
+Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryModel& geometry, const FrameField& field,
+                                         const SingularityGraph& singularities, BoundaryFaceId face,
+                                         const SheetOptions& options = {});
+
+}  // namespace dualblock

@@ -1,0 +1,163 @@
+// Dual zones and validity rules on a cube cut by planar sheets (built directly, not traced).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+#include "dualblock/dual/dual_structure.h"
+#include "dualblock/dual/validity.h"
+#include "dualblock/geometry/feature_detection.h"
+#include "dualblock/geometry/topology_from_labels.h"
+#include "support/fixtures.h"
+#include "support/plane_sheets.h"
+
+using namespace dualblock;
+using namespace dualblock::testing;
+
+namespace {
+
+bool has_rule(const ValidityReport& report, int rule) {
+  return std::any_of(report.violations.begin(), report.violations.end(), [&](const Violation& v) { return v.rule == rule; });
+}
+
+TEST(DualStructure, ThreeSheetsMakeEightCornerZonesAndOneNode) {
+  const Cube cube = make_cube(8);
+  Planes planes;
+  planes.sheets.push_back(plane_sheet(cube.mesh, {0.47, 0, 0}, {1, 0, 0}));
+  planes.sheets.push_back(plane_sheet(cube.mesh, {0, 0.53, 0}, {0, 1, 0}));
+  planes.sheets.push_back(plane_sheet(cube.mesh, {0, 0, 0.51}, {0, 0, 1}));
+  const auto refs = planes.refs();
+  const DualStructure dual = build_dual_structure(cube.mesh, cube.geometry, cube.singularities, refs);
+  ASSERT_EQ(dual.zones.size(), 8u);
+  ASSERT_EQ(dual.nodes.size(), 1u);
+  EXPECT_EQ(dual.nodes[0].label[0].sheet, 1u);
+  EXPECT_EQ(dual.nodes[0].label[1].sheet, 2u);
+  EXPECT_EQ(dual.nodes[0].label[2].sheet, 3u);
+  std::vector<GeomVertexId> corners;
+  for (const DualZone& zone : dual.zones) {
+    EXPECT_EQ(zone.dim, 0);
+    ASSERT_EQ(zone.corners.size(), 1u);
+    corners.push_back(zone.corners[0]);
+    EXPECT_EQ(zone.bounding_sheets, (std::vector<std::uint32_t>{1, 2, 3}));
+    EXPECT_EQ(zone.sharp_curves.size(), 3u);
+  }
+  std::sort(corners.begin(), corners.end());
+  EXPECT_EQ(std::unique(corners.begin(), corners.end()), corners.end());  // each corner in its own zone
+  // Every tet is in exactly one zone or in a sheet.
+  for (std::uint32_t t = 0; t < cube.mesh.num_tets(); ++t)
+    EXPECT_EQ(dual.tet_zone[t] == UINT32_MAX, dual.pieces_in(TetId(t)) > 0) << t;
+  const ValidityReport report = check_validity(cube.mesh, cube.geometry, cube.singularities, refs, dual);
+  EXPECT_TRUE(report.valid) << (report.violations.empty() ? "" : report.violations[0].message);
+}
+
+TEST(DualStructure, SixSheetsMake27ZonesAndEightNodes) {
+  const Cube cube = make_cube(10);
+  Planes planes;
+  for (double x : {0.33, 0.67}) planes.sheets.push_back(plane_sheet(cube.mesh, {x, 0, 0}, {1, 0, 0}));
+  for (double y : {0.31, 0.69}) planes.sheets.push_back(plane_sheet(cube.mesh, {0, y, 0}, {0, 1, 0}));
+  for (double z : {0.29, 0.71}) planes.sheets.push_back(plane_sheet(cube.mesh, {0, 0, z}, {0, 0, 1}));
+  const auto refs = planes.refs();
+  const DualStructure dual = build_dual_structure(cube.mesh, cube.geometry, cube.singularities, refs);
+  EXPECT_EQ(dual.zones.size(), 27u);
+  EXPECT_EQ(dual.nodes.size(), 8u);
+  std::size_t interior = 0, on_face = 0, on_curve = 0, on_vertex = 0;
+  for (const DualZone& zone : dual.zones) {
+    interior += zone.dim == 3;
+    on_face += zone.dim == 2;
+    on_curve += zone.dim == 1;
+    on_vertex += zone.dim == 0;
+  }
+  EXPECT_EQ(interior, 1u);
+  EXPECT_EQ(on_face, 6u);
+  EXPECT_EQ(on_curve, 12u);
+  EXPECT_EQ(on_vertex, 8u);
+  EXPECT_TRUE(check_validity(cube.mesh, cube.geometry, cube.singularities, refs, dual).valid);
+}
+
+TEST(Validity, TwoSheetsBreakRuleOne) {
+  const Cube cube = make_cube(6);
+  Planes planes;
+  planes.sheets.push_back(plane_sheet(cube.mesh, {0.47, 0, 0}, {1, 0, 0}));
+  planes.sheets.push_back(plane_sheet(cube.mesh, {0, 0.53, 0}, {0, 1, 0}));
+  const auto refs = planes.refs();
+  const DualStructure dual = build_dual_structure(cube.mesh, cube.geometry, cube.singularities, refs);
+  EXPECT_EQ(dual.zones.size(), 4u);
+  const ValidityReport report = check_validity(cube.mesh, cube.geometry, cube.singularities, refs, dual);
+  EXPECT_FALSE(report.valid);
+  ASSERT_TRUE(has_rule(report, 1));
+  // Along two axes only, each zone holds two corners: rule 2 names both vertex ids.
+  std::size_t rule2 = 0;
+  for (const Violation& v : report.violations) {
+    if (v.rule != 2) continue;
+    ++rule2;
+    ASSERT_EQ(v.zones.size(), 1u);
+    const DualZone& zone = dual.zones[v.zones[0]];
+    ASSERT_EQ(zone.corners.size(), 2u);
+    EXPECT_NE(v.message.find(fmt::format("geometric vertices {} and {}", zone.corners[0].value, zone.corners[1].value)),
+              std::string::npos)
+        << v.message;
+    EXPECT_EQ(v.entities.size(), 2u);
+    // The location is the centroid of one of the zone's tets.
+    EXPECT_TRUE(std::any_of(zone.tets.begin(), zone.tets.end(),
+                            [&](TetId t) { return norm(cube.mesh.tet_centroid(t) - v.at) < 1e-12; }));
+  }
+  EXPECT_EQ(rule2, 4u);
+}
+
+TEST(Validity, ZoneCrossedByTwoLinesBreaksRuleFive) {
+  Cube cube = make_cube(10);
+  Planes planes;
+  for (double x : {0.23, 0.77}) planes.sheets.push_back(plane_sheet(cube.mesh, {x, 0, 0}, {1, 0, 0}));
+  for (double y : {0.21, 0.79}) planes.sheets.push_back(plane_sheet(cube.mesh, {0, y, 0}, {0, 1, 0}));
+  for (double z : {0.19, 0.81}) planes.sheets.push_back(plane_sheet(cube.mesh, {0, 0, z}, {0, 0, 1}));
+  // Two fake vertical singular lines through the central zone.
+  for (std::uint32_t line = 0; line < 2; ++line) {
+    SingularLine l;
+    l.valence = 3;
+    const double x = line == 0 ? 0.42 : 0.58;
+    for (std::uint32_t t = 0; t < cube.mesh.num_tets(); ++t) {
+      const Vec3 c = cube.mesh.tet_centroid(TetId(t));
+      if (std::abs(c[0] - x) < 0.05 && std::abs(c[1] - 0.5) < 0.05 && cube.singularities.tet_line[t] == UINT32_MAX) {
+        cube.singularities.tet_line[t] = line;
+        cube.singularities.tet_class[t] = TetSingularity::line;
+        l.tets.push_back(TetId(t));
+      }
+    }
+    cube.singularities.lines.push_back(l);
+  }
+  const auto refs = planes.refs();
+  const DualStructure dual = build_dual_structure(cube.mesh, cube.geometry, cube.singularities, refs);
+  const ValidityReport report = check_validity(cube.mesh, cube.geometry, cube.singularities, refs, dual);
+  std::size_t rule5 = 0;
+  for (const Violation& v : report.violations)
+    if (v.rule == 5) {
+      ++rule5;
+      EXPECT_NE(v.message.find("singular lines 0 and 1"), std::string::npos) << v.message;
+      ASSERT_EQ(v.entities.size(), 2u);
+      EXPECT_EQ(v.entities[0].kind, "singular_line");
+      EXPECT_EQ(dual.zones[v.zones[0]].dim, 3);
+    }
+  EXPECT_EQ(rule5, 1u);
+}
+
+TEST(Validity, SheetAgainstTheBoundaryBoundsNoZoneOnOneSide) {
+  const Cube cube = make_cube(6);
+  Planes planes;
+  // A plane so close to x = 0 that every tet of the first layer is crossed.
+  planes.sheets.push_back(plane_sheet(cube.mesh, {0.01, 0, 0}, {1, 0, 0}));
+  planes.sheets.push_back(plane_sheet(cube.mesh, {0, 0.53, 0}, {0, 1, 0}));
+  planes.sheets.push_back(plane_sheet(cube.mesh, {0, 0, 0.51}, {0, 0, 1}));
+  const auto refs = planes.refs();
+  const DualStructure dual = build_dual_structure(cube.mesh, cube.geometry, cube.singularities, refs);
+  const ValidityReport report = check_validity(cube.mesh, cube.geometry, cube.singularities, refs, dual);
+  bool found = false;
+  for (const Violation& v : report.violations)
+    if (v.rule == 7 && v.entities[0].id == 1) {
+      found = true;
+      EXPECT_NE(v.message.find("negative side"), std::string::npos) << v.message;
+    }
+  EXPECT_TRUE(found);
+}
+
+}  // namespace
