@@ -3,3 +3,7 @@ set(DUALBLOCK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The share
 add_executable(bench_load load_model_bench.cpp)
 target_link_libraries(bench_load PRIVATE dualblock_core)
 target_compile_definitions(bench_load PRIVATE DUALBLOCK_SHARED_DIR="${DUALBLOCK_SHARED_DIR}")
+
+add_executable(bench_frame frame_field_bench.cpp)
+target_link_libraries(bench_frame PRIVATE dualblock_core)
+target_compile_definitions(bench_frame PRIVATE DUALBLOCK_SHARED_DIR="${DUALBLOCK_SHARED_DIR}")
