@@ -265,15 +265,21 @@ double ConstrainedSystem::apply_and_dot(const std::vector<SH9>& x, std::vector<S
         for (int i = 0; i < 9; ++i) out[i] = 0;
         continue;
       }
-      double s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+      // Components 0..7 as one fixed-size Eigen vector (vectorised), component 8 apart.
+      using V8 = Eigen::Matrix<double, 8, 1>;
+      V8 s8 = V8::Zero();
+      double s9 = 0;
       for (std::uint32_t k = offsets[v]; k < offsets[v + 1]; ++k) {
         const double w = wt[k];
         const double* xj = xd + 9 * std::size_t(nbr[k]);
-        for (int i = 0; i < 9; ++i) s[i] += w * xj[i];
+        s8.noalias() += w * Eigen::Map<const V8>(xj);
+        s9 += w * xj[8];
       }
       const double d = alpha * mass_[v] + beta * weight_sum_[v];
       const double* xv = xd + 9 * v;
-      for (int i = 0; i < 9; ++i) out[i] = d * xv[i] - beta * s[i];
+      Eigen::Map<V8> out8(out);
+      out8 = d * Eigen::Map<const V8>(xv) - beta * s8;
+      out[8] = d * xv[8] - beta * s9;
       if (space_.kind[v] == DofKind::normal) {
         const auto& b = space_.normal_basis[space_.normal_index[v]];
         double c0 = 0, c1 = 0;
@@ -335,6 +341,9 @@ Expected<ConstrainedSystem::SolveInfo> ConstrainedSystem::solve(const std::vecto
     return info;
   }
   const double target = tolerance * tolerance * bnorm2;
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (space_.kind[v] == DofKind::fixed) x[v].setZero();  // the warm start must lie in the space
+  }
   std::vector<SH9> r(nv), z(nv), p(nv), q(nv);
   apply_and_dot(x, r, alpha_, beta_);
   double rz = sum_chunks(nv, [&](std::size_t begin, std::size_t end) {

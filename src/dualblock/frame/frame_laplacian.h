@@ -88,8 +88,9 @@ class ConstrainedSystem {
     double residual = 0;       // final relative residual (preconditioned norm for CG)
     bool converged = true;
   };
-  // Solves for x in the space (x is the warm start on entry for CG; fixed rows must be 0), b in the
-  // space (as returned by apply). CG stops when |r|_{D^-1} <= tolerance |b|_{D^-1}.
+  // Solves for x in the space (x is the warm start on entry for CG, its fixed rows are zeroed), b in
+  // the space (as returned by apply). CG stops when |r|_{D^-1} <= tolerance |b|_{D^-1}; a breakdown
+  // (p.Ap <= 0: not positive definite) is an error.
   Expected<SolveInfo> solve(const std::vector<SH9>& b, std::vector<SH9>& x, double tolerance, int max_iterations) const;
 
  private:

@@ -22,8 +22,10 @@
 // Why CG by default: a scalar Kronecker-factor with Dirichlet boundary would not solve this coupled
 // system, the coupled factor has far more fill (normal vertices glue the 9 components), and with the
 // reference BLAS even the scalar #free x #free factor of a 900k-tet part takes ~15 s. The MBO operator
-// M + tau L with tau ~ h^2 is well conditioned (CG: about ten iterations from the warm start); the
-// Dirichlet solve needs O(mesh diameter in edges) iterations (~70 for 134k tets, ~130 for 900k).
+// M + tau L with tau ~ h^2 is well conditioned (CG: ~17 iterations from the warm start at the default
+// tolerance); the Dirichlet solve needs O(mesh diameter in edges) iterations (77 for the 134k-tet S7
+// part, 140 at 870k). The solver numbers the vertices in a Cuthill-McKee order (locality of the
+// matrix-free products: about 1.6x faster at 900k tets than the mesh generator's numbering).
 //
 // Weights: uniform edges get w = 3V / sum_e |e|^2 in the operators (the value for which the uniform
 // Laplacian's Dirichlet energy of a linear function matches the cotan one, so that tau means the same
