@@ -7,3 +7,7 @@ target_compile_definitions(bench_load PRIVATE DUALBLOCK_SHARED_DIR="${DUALBLOCK_
 add_executable(bench_frame frame_field_bench.cpp)
 target_link_libraries(bench_frame PRIVATE dualblock_core)
 target_compile_definitions(bench_frame PRIVATE DUALBLOCK_SHARED_DIR="${DUALBLOCK_SHARED_DIR}")
+
+add_executable(bench_sheets sheet_bench.cpp)
+target_link_libraries(bench_sheets PRIVATE dualblock_core)
+target_compile_definitions(bench_sheets PRIVATE DUALBLOCK_SHARED_DIR="${DUALBLOCK_SHARED_DIR}")

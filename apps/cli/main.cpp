@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -109,6 +110,54 @@ int run_frame(const std::string& model_path, std::optional<std::size_t> tets, st
   return kExitOk;
 }
 
+// "x,y,z" -> [x, y, z].
+std::optional<nlohmann::json> parse_vec3(const std::string& text) {
+  nlohmann::json out = nlohmann::json::array();
+  std::size_t start = 0;
+  for (int k = 0; k < 3; ++k) {
+    const std::size_t end = k < 2 ? text.find(',', start) : text.size();
+    if (end == std::string::npos) return std::nullopt;
+    try {
+      std::size_t used = 0;
+      const std::string part = text.substr(start, end - start);
+      const double value = std::stod(part, &used);
+      if (used != part.size() || !std::isfinite(value)) return std::nullopt;
+      out.push_back(value);
+    } catch (...) {
+      return std::nullopt;
+    }
+    start = end + 1;
+  }
+  return out;
+}
+
+int run_sheet(const std::string& model_path, std::optional<std::size_t> tets, const std::string& at, const std::string& dir,
+              bool boundary, const std::string& output, const CommonOptions& common) {
+  const auto at_v = parse_vec3(at);
+  if (!at_v) return report_error({ErrorKind::usage, "--at must be three numbers X,Y,Z, got '" + at + "'"});
+  std::optional<nlohmann::json> dir_v;
+  if (!boundary) {
+    dir_v = parse_vec3(dir);
+    if (!dir_v) return report_error({ErrorKind::usage, "--dir must be three numbers DX,DY,DZ, got '" + dir + "'"});
+  }
+  SessionOptions options;
+  options.callbacks = make_callbacks(common.quiet);
+  Session session(options);
+  nlohmann::json load = {{"cmd", "load"}, {"path", fs::absolute(model_path).string()}};
+  if (tets) load["tets"] = *tets;
+  if (auto ok = session.execute(load, fs::current_path()); !ok) return report_error(ok.error());
+  if (auto ok = session.execute({{"cmd", "frame"}}, fs::current_path()); !ok) return report_error(ok.error());
+  nlohmann::json command = boundary ? nlohmann::json{{"cmd", "boundary_sheet"}, {"at", *at_v}}
+                                    : nlohmann::json{{"cmd", "sheet"}, {"at", *at_v}, {"dir", *dir_v}};
+  if (auto ok = session.execute(command, fs::current_path()); !ok) return report_error(ok.error());
+  if (!output.empty()) {
+    const auto& sheet = session.sheets().back();
+    if (auto ok = write_sheets_vtk(output, {{sheet.id, sheet.sheet.get()}}); !ok) return report_error(ok.error());
+  }
+  print_report(session.report(), common.json);
+  return kExitOk;
+}
+
 int write_report(const fs::path& out_dir, const nlohmann::json& report) {
   std::error_code ec;
   fs::create_directories(out_dir, ec);
@@ -123,9 +172,19 @@ int run_journal_command(const std::string& journal, const std::string& out_dir, 
   Session session(options);
   const JournalRunResult result = run_journal(session, journal);
   const nlohmann::json report = session.report();
-  // What ran before a failure is kept: its report is still written.
-  if (!out_dir.empty())
+  // What ran before a failure is kept: its report and sheets are still written.
+  if (!out_dir.empty()) {
     if (int rc = write_report(out_dir, report); rc != kExitOk) return rc;
+    if (!session.sheets().empty()) {
+      std::vector<SheetSurfaceRef> all;
+      for (const auto& s : session.sheets()) {
+        all.push_back({s.id, s.sheet.get()});
+        if (auto ok = write_sheets_vtk(fs::path(out_dir) / fmt::format("sheet_{}.vtk", s.id), {all.back()}); !ok)
+          return report_error(ok.error());
+      }
+      if (auto ok = write_sheets_vtk(fs::path(out_dir) / "sheets.vtk", all); !ok) return report_error(ok.error());
+    }
+  }
   if (!result.status) return report_error(result.status.error());
   print_report(report, common.json);
   return kExitOk;
@@ -193,6 +252,17 @@ int main(int argc, char** argv) {
   frame->add_option("--lines", lines_output, "Write the singular lines and points as VTK polylines");
   frame->add_flag("--json", common.json, "Print the report as JSON");
 
+  std::string sheet_at, sheet_dir, sheet_output;
+  bool sheet_boundary = false;
+  auto* sheet = app.add_subcommand("sheet", "Trace one dual sheet from a point and a direction");
+  sheet->add_option("MODEL", model_path, "CAD or mesh file")->required();
+  sheet->add_option("--tets", tets, "Target tet count when meshing CAD")->check(CLI::PositiveNumber);
+  sheet->add_option("--at", sheet_at, "Start point X,Y,Z (world coordinates)")->required();
+  auto* dir_opt = sheet->add_option("--dir", sheet_dir, "Requested sheet normal DX,DY,DZ (the closest frame axis is used)");
+  sheet->add_flag("--boundary", sheet_boundary, "A boundary sheet on the surface nearest --at")->excludes(dir_opt);
+  sheet->add_option("-o,--output", sheet_output, "Write the sheet's surface as legacy VTK");
+  sheet->add_flag("--json", common.json, "Print the report as JSON");
+
   std::string journal, out_dir;
   auto* run = app.add_subcommand("run", "Run a journal (JSON lines of commands) and print the report");
   run->add_option("JOURNAL", journal, "Journal file (.jsonl)")->required();
@@ -214,6 +284,10 @@ int main(int argc, char** argv) {
   try {
     if (*info) return run_info(model_path, tets, size, feature_angle, common);
     if (*frame) return run_frame(model_path, tets, size, frame_source, frame_output, lines_output, common);
+    if (*sheet) {
+      if (!sheet_boundary && sheet_dir.empty()) return report_error({ErrorKind::usage, "give --dir DX,DY,DZ or --boundary"});
+      return run_sheet(model_path, tets, sheet_at, sheet_dir, sheet_boundary, sheet_output, common);
+    }
     if (*run) return run_journal_command(journal, out_dir, common);
     if (*demo) return run_demo(demo_out, common);
   } catch (const std::exception& e) {

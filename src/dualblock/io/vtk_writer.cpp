@@ -126,4 +126,29 @@ Status write_singularity_graph_vtk(const std::filesystem::path& path, const TetM
   return write_file_atomically(path, out);
 }
 
+Status write_sheets_vtk(const std::filesystem::path& path, const std::vector<SheetSurfaceRef>& sheets) {
+  std::vector<Vec3> points;
+  std::size_t triangles = 0;
+  for (const auto& ref : sheets) {
+    points.insert(points.end(), ref.sheet->surface_points.begin(), ref.sheet->surface_points.end());
+    triangles += ref.sheet->surface_triangles.size();
+  }
+  std::string out;
+  append_header(out, "dualblock sheets");
+  append_points(out, points);
+  out += fmt::format("CELLS {} {}\n", triangles, 4 * triangles);
+  std::size_t offset = 0;
+  for (const auto& ref : sheets) {
+    for (const auto& t : ref.sheet->surface_triangles)
+      out += fmt::format("3 {} {} {}\n", t[0] + offset, t[1] + offset, t[2] + offset);
+    offset += ref.sheet->surface_points.size();
+  }
+  out += fmt::format("CELL_TYPES {}\n", triangles);
+  for (std::size_t i = 0; i < triangles; ++i) out += "5\n";  // VTK_TRIANGLE
+  out += fmt::format("CELL_DATA {}\nSCALARS sheet int 1\nLOOKUP_TABLE default\n", triangles);
+  for (const auto& ref : sheets)
+    for (std::size_t i = 0; i < ref.sheet->surface_triangles.size(); ++i) out += fmt::format("{}\n", ref.id);
+  return write_file_atomically(path, out);
+}
+
 }  // namespace dualblock

@@ -6,6 +6,7 @@
 #include "dualblock/frame/frame_field.h"
 #include "dualblock/geometry/geometry_model.h"
 #include "dualblock/mesh/tet_mesh.h"
+#include "dualblock/sheets/dual_sheet.h"
 #include "dualblock/singularity/singularity_graph.h"
 
 namespace dualblock {
@@ -21,5 +22,12 @@ Status write_frame_field_vtk(const std::filesystem::path& path, const TetMesh& m
 // The singular lines as polylines through their tets' centroids (cell data: line index, valence,
 // 3-5 flag) and the singular points as vertices (cell data: point index, boundary flag).
 Status write_singularity_graph_vtk(const std::filesystem::path& path, const TetMesh& mesh, const SingularityGraph& graph);
+
+// Display surfaces of sheets (triangles; cell data: sheet id) in one file. Written atomically.
+struct SheetSurfaceRef {
+  std::uint32_t id = 0;
+  const DualSheet* sheet = nullptr;
+};
+Status write_sheets_vtk(const std::filesystem::path& path, const std::vector<SheetSurfaceRef>& sheets);
 
 }  // namespace dualblock

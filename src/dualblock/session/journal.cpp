@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include <algorithm>
+#include <cmath>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -13,7 +14,7 @@ namespace dualblock {
 
 namespace {
 
-enum class FieldType { string, positive_integer, positive_number, number };
+enum class FieldType { string, positive_integer, nonnegative_integer, positive_number, number, boolean, vec3 };
 
 struct FieldSpec {
   FieldType type;
@@ -34,6 +35,11 @@ const std::map<std::string, std::map<std::string, FieldSpec>>& vocabulary() {
         {"tolerance", {FieldType::positive_number, false}},
         {"tau", {FieldType::positive_number, false}},
         {"weights", {FieldType::string, false, {"uniform", "cotan"}}}}},
+      {"sheet", {{"at", {FieldType::vec3, true}}, {"dir", {FieldType::vec3, true}}}},
+      {"boundary_sheet", {{"at", {FieldType::vec3, true}}}},
+      {"remove_sheet", {{"id", {FieldType::positive_integer, true}}}},
+      {"check", {{"relax_3_5", {FieldType::boolean, false}}}},
+      {"blocks", {}},
   };
   return commands;
 }
@@ -42,8 +48,11 @@ const char* type_name(FieldType t) {
   switch (t) {
     case FieldType::string: return "a string";
     case FieldType::positive_integer: return "a positive integer";
+    case FieldType::nonnegative_integer: return "a non-negative integer";
     case FieldType::positive_number: return "a positive number";
     case FieldType::number: return "a number";
+    case FieldType::boolean: return "true or false";
+    case FieldType::vec3: return "three numbers [x, y, z]";
   }
   return "?";
 }
@@ -52,8 +61,13 @@ bool has_type(const nlohmann::json& v, FieldType t) {
   switch (t) {
     case FieldType::string: return v.is_string();
     case FieldType::positive_integer: return v.is_number_integer() && v.get<std::int64_t>() > 0;
+    case FieldType::nonnegative_integer: return v.is_number_integer() && v.get<std::int64_t>() >= 0;
     case FieldType::positive_number: return v.is_number() && v.get<double>() > 0;
     case FieldType::number: return v.is_number();
+    case FieldType::boolean: return v.is_boolean();
+    case FieldType::vec3:
+      return v.is_array() && v.size() == 3 &&
+             std::all_of(v.begin(), v.end(), [](const nlohmann::json& x) { return x.is_number() && std::isfinite(x.get<double>()); });
   }
   return false;
 }

@@ -119,6 +119,46 @@ nlohmann::json frame_report(const FrameStage& stage) {
   return r;
 }
 
+nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets) {
+  using nlohmann::json;
+  json list = json::array();
+  for (const SessionSheet& s : sheets) {
+    json stops = json::array();
+    for (const SheetStop& stop : s.sheet->stops)
+      stops.push_back({{"reason", to_string(stop.reason)}, {"at", {stop.at[0], stop.at[1], stop.at[2]}}, {"message", stop.message}});
+    list.push_back({{"id", s.id},
+                    {"kind", s.sheet->kind == SheetKind::boundary ? "boundary" : "field"},
+                    {"tets", s.sheet->tets().size()},
+                    {"status", s.sheet->status == SheetStatus::closed ? "closed" : "stopped"},
+                    {"stops", stops},
+                    {"self_intersections", s.sheet->self_intersections},
+                    {"time_ms", 1000 * s.sheet->seconds}});
+  }
+  return list;
+}
+
+nlohmann::json validity_report(const CheckStage& check) {
+  using nlohmann::json;
+  json violations = json::array();
+  for (const Violation& v : check.validity.violations) {
+    json entities = json::array();
+    for (const EntityRef& e : v.entities) entities.push_back({{"kind", e.kind}, {"id", e.id}});
+    violations.push_back({{"rule", v.rule}, {"message", v.message}, {"zones", v.zones}, {"entities", entities},
+                          {"at", {v.at[0], v.at[1], v.at[2]}}});
+  }
+  return {{"valid", check.validity.valid},
+          {"dual_zones", check.dual.zones.size()},
+          {"dual_nodes", check.validity.dual_nodes},
+          {"violations", violations}};
+}
+
+nlohmann::json blocks_report(const BlockStructure& b) {
+  return {{"count", b.blocks.size()},         {"nodes", b.used_nodes()},
+          {"faces", b.faces.size()},          {"boundary_faces", b.boundary_faces()},
+          {"edges", b.edges.size()},          {"min_corner_jacobian", b.min_corner_jacobian},
+          {"conforming", b.conforming},       {"problems", b.conformity_problems}};
+}
+
 std::string format_model_report(const nlohmann::json& r) {
   std::string out;
   const auto& m = r.at("mesh");
@@ -165,6 +205,26 @@ std::string format_model_report(const nlohmann::json& r) {
                          line.at("mixed_3_5").get<bool>() ? " (3-5)" : "", line.at("tets").get<std::size_t>(),
                          line.at("length").get<double>(), line.at("ends")[0].at("kind").get<std::string>(),
                          line.at("ends")[1].at("kind").get<std::string>());
+  }
+  if (r.contains("sheets"))
+    for (const auto& sheet : r.at("sheets"))
+      out += fmt::format("sheet {:<9} {}, {} tets, {}{}, {:.1f} ms\n", sheet.at("id").get<int>(), sheet.at("kind").get<std::string>(),
+                         sheet.at("tets").get<std::size_t>(), sheet.at("status").get<std::string>(),
+                         sheet.at("stops").empty() ? "" : ": " + sheet.at("stops")[0].at("message").get<std::string>(),
+                         sheet.at("time_ms").get<double>());
+  if (r.contains("validity")) {
+    const auto& v = r.at("validity");
+    out += fmt::format("dual structure  {} zones, {} dual nodes: {}\n", v.at("dual_zones").get<std::size_t>(),
+                       v.at("dual_nodes").get<std::size_t>(), v.at("valid").get<bool>() ? "valid" : "INVALID");
+    for (const auto& violation : v.at("violations"))
+      out += fmt::format("  rule {}        {}\n", violation.at("rule").get<int>(), violation.at("message").get<std::string>());
+  }
+  if (r.contains("blocks")) {
+    const auto& b = r.at("blocks");
+    out += fmt::format("blocks          {} blocks, {} nodes, {} faces ({} on the boundary), min corner Jacobian {:.3f}, {}\n",
+                       b.at("count").get<std::size_t>(), b.at("nodes").get<std::size_t>(), b.at("faces").get<std::size_t>(),
+                       b.at("boundary_faces").get<std::size_t>(), b.at("min_corner_jacobian").get<double>(),
+                       b.at("conforming").get<bool>() ? "conforming" : "NOT conforming");
   }
   for (const auto& w : r.at("warnings")) out += "warning         " + w.get<std::string>() + "\n";
   return out;

@@ -19,6 +19,16 @@ struct FrameStage;
 // singularity.{singular_tets,lines,points_interior,points_boundary,lines_3_5,line_list[]}.
 nlohmann::json frame_report(const FrameStage& stage);
 
+struct SessionSheet;
+struct CheckStage;
+struct BlockStructure;
+// sheets[]: {id, kind, tets, status, stops: [{reason, at, message}], self_intersections, time_ms}.
+nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets);
+// validity.{valid, dual_zones, dual_nodes, violations: [{rule, message, zones, entities, at}]}.
+nlohmann::json validity_report(const CheckStage& check);
+// blocks.{count, nodes, faces, boundary_faces, edges, min_corner_jacobian, conforming, problems}.
+nlohmann::json blocks_report(const BlockStructure& blocks);
+
 // A short human-readable rendering of model_report's keys.
 std::string format_model_report(const nlohmann::json& report);
 

@@ -1,5 +1,6 @@
 #include "dualblock/session/session.h"
 
+#include <algorithm>
 #include <chrono>
 #include <sstream>
 
@@ -17,6 +18,11 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
   const std::string cmd = command.at("cmd").get<std::string>();
   if (cmd == "load") return load(command, base_dir);
   if (cmd == "frame") return frame(command);
+  if (cmd == "sheet") return add_sheet(command, false);
+  if (cmd == "boundary_sheet") return add_sheet(command, true);
+  if (cmd == "remove_sheet") return remove_sheet(command);
+  if (cmd == "check") return run_check(command);
+  if (cmd == "blocks") return run_blocks();
   return internal_error("command '" + cmd + "' is validated but not implemented");
 }
 
@@ -37,6 +43,11 @@ Status Session::load(const nlohmann::json& command, const std::filesystem::path&
   if (!model) return model.error();
   model_ = std::make_shared<const Model>(std::move(*model));
   frames_.reset();
+  sheets_.clear();
+  check_.reset();
+  blocks_.reset();
+  locator_.reset();
+  projector_.reset();
   return Ok{};
 }
 
@@ -69,6 +80,105 @@ Status Session::frame(const nlohmann::json& command) {
   stage->singularities = detect_singularities(model_->mesh, stage->field);
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   frames_ = std::move(stage);
+  sheets_.clear();
+  check_.reset();
+  blocks_.reset();
+  return Ok{};
+}
+
+namespace {
+Vec3 vec3_of(const nlohmann::json& v) { return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()}; }
+std::string point_text(const Vec3& p) { return fmt::format("({:.6g}, {:.6g}, {:.6g})", p[0], p[1], p[2]); }
+}  // namespace
+
+const TetLocator& Session::locator() {
+  if (!locator_) locator_ = std::make_shared<TetLocator>(model_->mesh);
+  return *locator_;
+}
+
+const BoundaryProjector& Session::projector() {
+  if (!projector_) projector_ = std::make_shared<BoundaryProjector>(model_->mesh, model_->geometry);
+  return *projector_;
+}
+
+Status Session::add_sheet(const nlohmann::json& command, bool boundary) {
+  const char* name = boundary ? "boundary_sheet" : "sheet";
+  if (!model_) return input_error(fmt::format("'{}': no model is loaded (run 'load' first)", name));
+  if (!frames_) return input_error(fmt::format("'{}': no frame field (run 'frame' first)", name));
+  const Vec3 at = vec3_of(command.at("at"));
+  Expected<DualSheet> sheet = input_error("");
+  if (boundary) {
+    const BoundaryProjectionResult nearest = projector().project_on_boundary(at);
+    if (!nearest.face.valid()) return input_error("'boundary_sheet': the model has no boundary faces");
+    sheet = trace_boundary_sheet(model_->mesh, model_->geometry, frames_->field, frames_->singularities, nearest.face,
+                                 options_.sheet);
+  } else {
+    const Vec3 dir = vec3_of(command.at("dir"));
+    if (!(norm(dir) > 0)) return input_error("'sheet': 'dir' must not be the zero vector");
+    if (!locator().inside(at))
+      return input_error(fmt::format("'sheet': the point {} is outside the part", point_text(at)));
+    sheet = trace_sheet(model_->mesh, frames_->field, frames_->singularities, locator().locate(at), dir, options_.sheet);
+  }
+  if (!sheet) return Error{sheet.error().kind, fmt::format("'{}' at {}: {}", name, point_text(at), sheet.error().message)};
+  sheets_.push_back({next_sheet_id_++, std::make_shared<const DualSheet>(std::move(*sheet))});
+  check_.reset();
+  blocks_.reset();
+  return Ok{};
+}
+
+Status Session::remove_sheet(const nlohmann::json& command) {
+  const auto id = command.at("id").get<std::uint32_t>();
+  auto it = std::find_if(sheets_.begin(), sheets_.end(), [&](const SessionSheet& s) { return s.id == id; });
+  if (it == sheets_.end()) {
+    std::string ids;
+    for (const auto& s : sheets_) ids += (ids.empty() ? "" : ", ") + std::to_string(s.id);
+    return input_error(fmt::format("'remove_sheet': there is no sheet {} (sheets: {})", id, ids.empty() ? "none" : ids));
+  }
+  sheets_.erase(it);
+  check_.reset();
+  blocks_.reset();
+  return Ok{};
+}
+
+std::vector<SheetRef> Session::sheet_refs() const {
+  std::vector<SheetRef> refs;
+  for (const auto& s : sheets_) refs.push_back({s.id, s.sheet.get()});
+  return refs;
+}
+
+Status Session::run_check(const nlohmann::json& command) {
+  if (!frames_) return input_error("'check': no frame field (run 'frame' first)");
+  const auto start = std::chrono::steady_clock::now();
+  auto stage = std::make_shared<CheckStage>();
+  const auto refs = sheet_refs();
+  stage->dual = build_dual_structure(model_->mesh, model_->geometry, frames_->singularities, refs);
+  ValidityOptions options;
+  options.relax_3_5_lines = command.value("relax_3_5", false);
+  stage->validity = check_validity(model_->mesh, model_->geometry, frames_->singularities, refs, stage->dual, options);
+  stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  check_ = std::move(stage);
+  blocks_.reset();
+  return Ok{};
+}
+
+Status Session::run_blocks() {
+  if (!frames_) return input_error("'blocks': no frame field (run 'frame' first)");
+  if (!check_) {
+    if (auto ok = run_check(nlohmann::json::object()); !ok) return ok;
+  }
+  if (!check_->validity.valid) {
+    const auto& first = check_->validity.violations.front();
+    return input_error(fmt::format("'blocks': the dual structure is invalid ({} violation{}; first, rule {}: {})",
+                                   check_->validity.violations.size(), check_->validity.violations.size() > 1 ? "s" : "",
+                                   first.rule, first.message));
+  }
+  const auto start = std::chrono::steady_clock::now();
+  auto blocks = extract_blocks(model_->mesh, model_->geometry, projector(), sheet_refs(), check_->dual);
+  if (!blocks) return blocks.error();
+  auto stage = std::make_shared<BlockStage>();
+  stage->blocks = std::move(*blocks);
+  stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  blocks_ = std::move(stage);
   return Ok{};
 }
 
@@ -79,6 +189,15 @@ nlohmann::json Session::report() const {
     const auto stage_report = frame_report(*frames_);
     for (const auto& [key, value] : stage_report.items()) r[key] = value;
     r["timings_s"]["frame"] = frames_->seconds;
+  }
+  if (model_ && frames_) r["sheets"] = sheets_report(sheets_);
+  if (check_) {
+    r["validity"] = validity_report(*check_);
+    r["timings_s"]["check"] = check_->seconds;
+  }
+  if (blocks_) {
+    r["blocks"] = blocks_report(blocks_->blocks);
+    r["timings_s"]["blocks"] = blocks_->seconds;
   }
   return r;
 }

@@ -12,6 +12,11 @@
 #include "dualblock/frame/generate_frame_field.h"
 #include "dualblock/io/load_model.h"
 #include "dualblock/io/model.h"
+#include "dualblock/blocks/block_structure.h"
+#include "dualblock/dual/dual_structure.h"
+#include "dualblock/dual/validity.h"
+#include "dualblock/geometry/projection.h"
+#include "dualblock/sheets/dual_sheet.h"
 #include "dualblock/singularity/singularity_graph.h"
 
 namespace dualblock {
@@ -25,9 +30,28 @@ struct FrameStage {
   double seconds = 0;                 // frame field + singularity detection
 };
 
+// An accepted sheet: its id (never reused in a session) and the traced sheet.
+struct SessionSheet {
+  std::uint32_t id = 0;
+  std::shared_ptr<const DualSheet> sheet;
+};
+
+// The dual structure of the current sheets and its validity.
+struct CheckStage {
+  DualStructure dual;
+  ValidityReport validity;
+  double seconds = 0;
+};
+
+struct BlockStage {
+  BlockStructure blocks;
+  double seconds = 0;
+};
+
 struct SessionOptions {
   LoadOptions load;     // defaults for "load" (a command's own fields win)
   FrameFieldOptions frame;  // defaults for "frame"
+  SheetOptions sheet;       // for "sheet" and "boundary_sheet"
   Callbacks callbacks;  // progress and messages
 };
 
@@ -40,16 +64,33 @@ class Session {
 
   const Model* model() const { return model_.get(); }
   const FrameStage* frames() const { return frames_.get(); }
+  const std::vector<SessionSheet>& sheets() const { return sheets_; }
+  const CheckStage* check() const { return check_.get(); }
+  const BlockStage* blocks() const { return blocks_.get(); }
   // The report of everything computed so far (keys of docs/journal.md).
   nlohmann::json report() const;
 
  private:
   Status load(const nlohmann::json& command, const std::filesystem::path& base_dir);
   Status frame(const nlohmann::json& command);
+  Status add_sheet(const nlohmann::json& command, bool boundary);
+  Status remove_sheet(const nlohmann::json& command);
+  Status run_check(const nlohmann::json& command);
+  Status run_blocks();
+  std::vector<SheetRef> sheet_refs() const;
+  // Lazily built per model; they keep references into *model_.
+  const TetLocator& locator();
+  const BoundaryProjector& projector();
 
   SessionOptions options_;
   std::shared_ptr<const Model> model_;
   std::shared_ptr<const FrameStage> frames_;  // downstream of model_: reset when it changes
+  std::vector<SessionSheet> sheets_;          // downstream of frames_
+  std::uint32_t next_sheet_id_ = 1;
+  std::shared_ptr<const CheckStage> check_;   // downstream of sheets_
+  std::shared_ptr<const BlockStage> blocks_;  // downstream of check_
+  std::shared_ptr<TetLocator> locator_;
+  std::shared_ptr<BoundaryProjector> projector_;
 };
 
 struct JournalRunResult {

@@ -17,18 +17,21 @@
 namespace dualblock {
 
 struct SheetOptions {
-  // lambda_t. Vertex sides recorded by waves <= i+1-lambda_t belong to the already swept sheet: a
-  // front of wave i+1 reaching such a vertex with a normal that differs by more than
-  // self_intersection_angle_deg is crossing an older part of its own sheet (a new piece starts
-  // there); with a close normal it merges into it. Sides recorded by the last lambda_t-1 waves are
-  // always shared (neighbouring fronts of one sheet). 0 disables the test.
+  // lambda_t (topological filter). A front of wave i+1 reaching a tet whose vertex sides were set by
+  // waves <= i+1-lambda_t with a normal more than self_intersection_angle_deg away is crossing
+  // another part of its own sheet: it goes on as a new layer there (a self-intersection; the tets
+  // then hold two pieces). Sides set by the current wave (lambda_t = 2) are those of the front's own
+  // neighbours and are always shared. Fronts never re-cut a tet that holds the sheet: vertex sides
+  // are shared, which is what keeps a sheet from folding back into the region it swept (the paper's
+  // node-contact test would, on a tet mesh, also reject the legitimate tets of a vertex star that a
+  // front fills over several waves). 0 disables the crossing test.
   int topological_filter = 2;
   // lambda_g: the turn of the sheet between the piece a front comes from and the piece it creates
   // (section 3.2: the sheet may not turn by 90 degrees and come back): with g the unit normals of the
   // pieces' cut polygons (geometry only, not the field), the new piece's cuts continue the front only
   // when g_prev . g_new > lambda_g. Measured between successive pieces rather than on the raw point
   // chain p_{i-2} -> p_{i-1} -> p_i: on a tet mesh the face traces around one cut edge fan out by about
-  // 60 degrees, so the chain turns by 120 degrees even on a flat sheet (it dropped 60% of a plane).
+  // 60 degrees, so the chain turns by 120 degrees even on a flat sheet (on a 6^3 grid cube it kept 83 of 216 tets).
   // A dropped cut stays in the sheet; a tet reached by no other front gives a `filtered` stop.
   // A value <= -1 disables the filter.
   double geometric_filter = 0.2;
@@ -37,6 +40,10 @@ struct SheetOptions {
   // A front reaching a tet whose vertex sides were set by an older part of the sheet (see
   // topological_filter) with a normal more than this apart starts a new piece there.
   double self_intersection_angle_deg = 45.0;
+  // Bound on the parts of one sheet (1 + self-crossings); a crossing beyond it stops its front.
+  // Every front of a layer that crosses another part goes on as that layer's single child layer; a
+  // tet holds at most two pieces (a third front reaching it merges there).
+  std::size_t max_layers = 8;
   // A cut within vertex_snap (relative to the edge length) of a vertex is a cut through the vertex:
   // resolved symbolically (the vertex lies on the positive side of the sheet) and the cut is clamped
   // into [vertex_snap / 1000, 1 - vertex_snap / 1000], well inside the band, so that a trace leaving
@@ -56,7 +63,8 @@ struct SheetStop {
   // boundary_layer_end: a boundary sheet's front left its layer (at a sharp curve): not a failure.
   // wave_limit: max_waves reached. filtered: a tet around a cut edge that no front reached because
   // the geometric filter dropped the cuts leading to it (the sheet is open there).
-  enum class Reason : std::uint8_t { singular_point, singular_line, boundary_layer_end, wave_limit, filtered } reason;
+  // layer_limit: the sheet crossed itself more than max_layers allows.
+  enum class Reason : std::uint8_t { singular_point, singular_line, boundary_layer_end, wave_limit, filtered, layer_limit } reason;
   TetId tet;                         // the singular (or last) tet the front reached (first one, by wave then id)
   std::uint32_t singular_entity = UINT32_MAX;  // point or line index in the SingularityGraph
   Vec3 at{};                         // where (tet centroid)
@@ -102,6 +110,10 @@ struct DualSheet {
   std::size_t layers = 1;              // parts of the sheet (1 + sheet self-crossings)
   std::size_t filtered_cuts = 0;       // cuts the geometric filter kept from propagating
   std::size_t snapped_cuts = 0;        // cuts through a vertex resolved by the symbolic perturbation
+  std::size_t face_traces = 0;         // Runge-Kutta face traces (Algorithm 2) run
+  std::size_t trace_steps = 0;         // their Runge-Kutta steps
+  std::size_t trace_fallbacks = 0;     // traces that failed (sheet tangent to the face, path turning back):
+                                       // the cut then follows the local plane of the cut it started from
   // Display surface: one point per edge cut (shared between adjacent tets, so it is watertight
   // across shared faces), triangles (1 or 2 per tet piece), oriented along the piece normal.
   std::vector<Vec3> surface_points;
@@ -140,8 +152,20 @@ class TetLocator {
 
 // Algorithms 1 and 2 of the paper from tet `start` with requested normal direction `direction`
 // (the sheet normal is the frame axis closest to it, interpolated at the tet centre).
-// Errors: start is singular (the message names the nearest regular tet), a zero direction.
-// Cost: O(crossed tets). Deterministic for any thread count.
+// - Waves: breadth-first over the tets around newly cut edges, each wave in ascending tet id order
+//   (sequential: the result does not depend on the thread count).
+// - The sheet is the border between the vertices it puts on its positive side (where its normal
+//   points) and the others; each vertex gets its side once, from the first face trace (RK4 inside
+//   the face, from a known cut) that reaches it, so every edge around a vertex agrees and the
+//   surface is watertight. A trace through a vertex (within vertex_snap) puts the vertex on the
+//   positive side (on the start plane too, unless that leaves the start tet uncut: then every vertex
+//   on the sheet goes to the negative side); cuts are clamped strictly inside their edges.
+// - Singular point tets stop their fronts; line tets are crossed with the normal carried unchanged
+//   when it is within line_crossing_angle_deg of the line, else they stop their fronts. A stop ends
+//   only the fronts concerned; the status is stopped when any stop is not boundary_layer_end.
+// Errors: start is singular (the message names the nearest regular tet), a zero direction, inputs
+// of the wrong size. Cost: O(crossed tets), plus zeroed O(#V + #E + #T) index arrays (about 1 ms per
+// million tets). Deterministic for any thread count.
 Expected<DualSheet> trace_sheet(const TetMesh& mesh, const FrameField& field, const SingularityGraph& singularities,
                                 TetId start, const Vec3& direction, const SheetOptions& options = {});
 

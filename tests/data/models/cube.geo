@@ -1,0 +1,3 @@
+// Axis-aligned unit cube.
+SetFactory("OpenCASCADE");
+Box(1) = {0, 0, 0, 1, 1, 1};
