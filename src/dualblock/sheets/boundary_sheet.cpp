@@ -1,15 +1,95 @@
 // Boundary sheets (paper section 6.1): a sheet picked on a boundary face with the surface normal,
 // kept in the layer of tets along that surface and the smooth surfaces joined to it.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
 #include <unordered_set>
 
 #include <fmt/format.h>
 
+#include "dualblock/geometry/aabb_tree.h"
+#include "dualblock/geometry/projection.h"
 #include "dualblock/sheets/sheet_engine.h"
 
 namespace dualblock {
 namespace sheet_detail {
 
-bool BoundaryLayer::vertex_in(const TetMesh&, VertexId v) const {
+bool BoundaryLayer::vertex_in(const TetMesh&, VertexId v) const { return distance[v.index()] < offset; }
+
+double BoundaryLayer::cut_parameter(VertexId a, VertexId b) const {
+  const double da = distance[a.index()], db = distance[b.index()];
+  if (!std::isfinite(da) || !std::isfinite(db) || da == db) return 0.5;
+  return std::clamp((offset - da) / (db - da), 1e-6, 1 - 1e-6);
+}
+
+namespace {
+
+// Approximate distance to the closure (multi-source Dijkstra carrying each vertex's nearest closure
+// vertex: an upper bound of the exact distance), within a band of `band` around it. Cost: O(band
+// vertices log).
+std::vector<double> distance_to_closure(const TetMesh& mesh, const BoundaryLayer& layer, double band) {
+  const std::size_t nv = mesh.num_vertices();
+  std::vector<double> distance(nv, std::numeric_limits<double>::infinity());
+  std::vector<Vec3> source(nv);
+  using Item = std::pair<double, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  for (std::uint32_t v = 0; v < nv; ++v)
+    if (mesh.is_boundary_vertex(VertexId(v)) && layer.on_closure(VertexId(v))) {
+      distance[v] = 0;
+      source[v] = mesh.point(VertexId(v));
+      queue.push({0.0, v});
+    }
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > distance[v] || d > band) continue;
+    for (EdgeId e : mesh.vertex_edges(VertexId(v))) {
+      const auto ev = mesh.edge_vertices(e);
+      const std::uint32_t u = ev[0].value == v ? ev[1].value : ev[0].value;
+      const double du = norm(mesh.point(VertexId(u)) - source[v]);
+      if (du < distance[u]) {
+        distance[u] = du;
+        source[u] = source[v];
+        queue.push({du, u});
+      }
+    }
+  }
+  return distance;
+}
+
+// Exact distance to the layer's surfaces (their boundary triangles, whose closure is the layer's
+// closure) for every vertex with a finite `distance`; closure vertices stay at 0. One AABB tree over
+// the faces of the layer's surfaces only (the discrete triangles also for CAD models: the level set
+// lives on the mesh). Deterministic: the tree's ties go to the smallest face.
+void exact_distance_in_band(const TetMesh& mesh, const GeometryModel& geometry, const BoundaryLayer& layer,
+                            std::vector<double>& distance) {
+  std::vector<BoundaryFaceId> faces;
+  for (std::size_t s = 0; s < geometry.surfaces.size(); ++s)
+    if (layer.surfaces[s])
+      for (BoundaryFaceId f : geometry.surfaces[s].faces)
+        if (f.valid() && f.index() < mesh.num_boundary_faces()) faces.push_back(f);
+  if (faces.empty()) return;
+  std::vector<Aabb> boxes(faces.size());
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    for (VertexId v : mesh.boundary_face_vertices(faces[i])) boxes[i].extend(mesh.point(v));
+  const AabbTree tree(boxes);
+  for (std::uint32_t v = 0; v < distance.size(); ++v) {
+    if (!std::isfinite(distance[v]) || distance[v] == 0) continue;
+    const Vec3 p = mesh.point(VertexId(v));
+    const AabbNearest nearest = tree.nearest(p, [&](std::uint32_t i, const Vec3& x) {
+      const auto fv = mesh.boundary_face_vertices(faces[i]);
+      const Vec3 q = closest_point_on_triangle(x, mesh.point(fv[0]), mesh.point(fv[1]), mesh.point(fv[2]));
+      return std::pair<double, Vec3>{dot(q - x, q - x), q};
+    });
+    if (nearest.primitive != std::numeric_limits<std::uint32_t>::max())
+      distance[v] = std::min(distance[v], std::sqrt(nearest.squared_distance));
+  }
+}
+
+}  // namespace
+
+bool BoundaryLayer::on_closure(VertexId v) const {
   const Classification& c = geometry->vertex_classification[v.index()];
   if (c.dim == 2) return c.id < surfaces.size() && surfaces[c.id];
   if (c.dim == 1) return c.id < curves.size() && curves[c.id];
@@ -63,6 +143,28 @@ Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryMode
           queue.push_back(s.value);
         }
       }
+    }
+  }
+
+  // The offset: 1.5 edge lengths (of the picked face), but at most half the distance to the nearest
+  // singular line running along the surface (a boundary sheet may not cross it).
+  const auto fv = mesh.boundary_face_vertices(face);
+  const double h = (norm(mesh.point(fv[0]) - mesh.point(fv[1])) + norm(mesh.point(fv[1]) - mesh.point(fv[2])) +
+                    norm(mesh.point(fv[2]) - mesh.point(fv[0]))) / 3;
+  layer.offset = options.boundary_offset_edges * h;
+  // The band (approximate distance, an upper bound of the exact one), then the exact distance in it.
+  layer.distance = sheet_detail::distance_to_closure(mesh, layer, 4 * layer.offset);
+  sheet_detail::exact_distance_in_band(mesh, geometry, layer, layer.distance);
+  for (std::uint32_t t = 0; t < mesh.num_tets(); ++t) {
+    const std::uint32_t line = singularities.tet_line[t];
+    if (line == UINT32_MAX || line >= singularities.lines.size()) continue;
+    const auto& dir = singularities.lines[line].direction;
+    for (VertexId v : mesh.tet_vertices(TetId(t))) {
+      const double d = layer.distance[v.index()];
+      if (!std::isfinite(d) || d == 0) continue;
+      // Only lines along the surface (across the picked normal); one ending on it does not block.
+      if (d < 2 * layer.offset && std::abs(dot(dir, normal)) < std::sqrt(0.5))
+        layer.offset = std::max(options.boundary_offset_min_edges * h, std::min(layer.offset, 0.5 * d));
     }
   }
 

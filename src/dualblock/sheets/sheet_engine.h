@@ -48,8 +48,18 @@ struct BoundaryLayer {
   const GeometryModel* geometry = nullptr;
   std::vector<char> surfaces;  // per surface: in the layer
   std::vector<char> curves;    // per curve: bounds a layer surface
-  bool vertex_in(const TetMesh& mesh, VertexId v) const;  // on the closure of the layer's surfaces
+  // The sheet is the level set {distance to the layer's surfaces = offset}: vertices nearer than
+  // `offset` are on its positive (surface) side. The offset keeps zone tets between the sheet and
+  // the surface (the primal nodes on the surface live there) and stays clear of singular lines that
+  // run along the surface. distance: per vertex, the exact distance to the layer surfaces' boundary
+  // triangles inside the computed band (0 on their closure), +infinity outside it.
+  std::vector<double> distance;
+  double offset = 0;
+  bool vertex_in(const TetMesh& mesh, VertexId v) const;  // distance[v] < offset
+  // Parameter from a to b where the edge crosses the level set (a and b on different sides).
+  double cut_parameter(VertexId a, VertexId b) const;
   bool contains(const TetMesh& mesh, TetId t) const;      // has a vertex_in vertex
+  bool on_closure(VertexId v) const;                      // on the closure of the layer's surfaces
 };
 
 struct StartSpec {

@@ -328,7 +328,7 @@ void Engine::cut_first_tet(const StartSpec& start) {
     const int i = kLocalEdgeVertices[e][0], j = kLocalEdgeVertices[e][1];
     if (sg[i] == sg[j]) continue;
     const EdgeId edge = mesh_.tet_edge(t, e);
-    double tau = layer_ ? 0.5 : d[i] / (d[i] - d[j]);  // from i to j
+    double tau = layer_ ? layer_->cut_parameter(v[i], v[j]) : d[i] / (d[i] - d[j]);  // from i to j
     if (!(tau == tau)) tau = 0.5;
     if (!layer_ && (std::abs(d[i]) <= snap_ * len || std::abs(d[j]) <= snap_ * len)) ++snapped_;
     const bool i_low = mesh_.edge_vertices(edge)[0] == v[i];
@@ -500,7 +500,7 @@ void Engine::cut_tet(TetId t, std::uint32_t layer, std::uint32_t src, bool plane
   };
 
   if (layer_) {
-    // Boundary sheet: the sides are the layer's (surface side positive), the cuts at edge midpoints,
+    // Boundary sheet: the sides are the layer's (surface side positive), the cuts on its level set,
     // the normals the frame axes matched to the incoming one.
     for (int i = 0; i < 4; ++i) {
       if (sg[i] != 0) continue;
@@ -514,7 +514,7 @@ void Engine::cut_tet(TetId t, std::uint32_t layer, std::uint32_t src, bool plane
                                      : closest_axis(interpolate_frames(field_.rotations[v[i].index()],
                                                                        field_.rotations[v[j].index()], 0.5),
                                                     n_src);
-      make_cut(i, j, 0.5, normal, src);
+      make_cut(i, j, layer_->cut_parameter(v[i], v[j]), normal, src);
     }
   }
   // Face propagation: faces holding a positioned cut decide their third vertex or position their
@@ -541,8 +541,17 @@ void Engine::cut_tet(TetId t, std::uint32_t layer, std::uint32_t src, bool plane
         double tau = 0.5;      // from exit_vertex to c
         Vec3 normal = plane_mode ? n_src : pn;
         bool traced = false;
-        if (!plane_mode) {
-          const FaceTrace ft = trace_face({x[a], x[b], x[c]}, {q[a], q[b], q[c]}, param_from(from, a), pn,
+        // A cut through a vertex (within vertex_snap: clamped there, or moved there because a trace
+        // left through the other edge) is a symbolic position, not a geometric one: the sheet may
+        // pass that vertex on the other side than the vertex sides say. A trace started there only
+        // sees the direction of the sheet at the corner, so the edge it leaves through would give c
+        // the side of a or b whatever the distance of c to the sheet, and a vertex an edge length off
+        // the sheet could go to the wrong side (the sheet then drifts away from the field and folds).
+        // From such a cut, c's side and the cut position follow the local plane instead.
+        const double s_from = param_from(from, a);
+        const bool from_vertex = s_from <= snap_ || s_from >= 1 - snap_;
+        if (!plane_mode && !from_vertex) {
+          const FaceTrace ft = trace_face({x[a], x[b], x[c]}, {q[a], q[b], q[c]}, s_from, pn,
                                           opt_.face_step, opt_.max_face_steps);
           ++traces_;
           steps_ += static_cast<std::size_t>(ft.steps);

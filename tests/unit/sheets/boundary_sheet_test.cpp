@@ -41,51 +41,129 @@ bool touches(const TetMesh& mesh, TetId t, int axis, double value) {
   return false;
 }
 
-TEST(BoundarySheet, CubeFaceSheetStaysInItsLayerAndEndsAtTheSharpEdges) {
-  const int n = 5;
+// The offset of a boundary sheet picked on `face`: options.boundary_offset_edges mean edge lengths of
+// the face (no singular line here to reduce it).
+double expected_offset(const TetMesh& mesh, BoundaryFaceId face, const SheetOptions& options = {}) {
+  const auto v = mesh.boundary_face_vertices(face);
+  const double h = (norm(mesh.point(v[0]) - mesh.point(v[1])) + norm(mesh.point(v[1]) - mesh.point(v[2])) +
+                    norm(mesh.point(v[2]) - mesh.point(v[0]))) / 3;
+  return options.boundary_offset_edges * h;
+}
+
+// The tets that the plane {x[axis] = value} crosses (vertices strictly on both sides), ascending.
+std::vector<TetId> tets_crossed_by_plane(const TetMesh& mesh, int axis, double value) {
+  std::vector<TetId> out;
+  for (std::uint32_t t = 0; t < mesh.num_tets(); ++t) {
+    bool below = false, above = false;
+    for (VertexId v : mesh.tet_vertices(TetId(t))) {
+      below = below || mesh.point(v)[axis] < value;
+      above = above || mesh.point(v)[axis] > value;
+    }
+    if (below && above) out.push_back(TetId(t));
+  }
+  return out;
+}
+
+// The boundary sheet of `face` (normal +-e_axis) on the identity field of grid_cube(n) is the flat
+// square at distance `offset` from the face, ending on the four neighbouring faces.
+void expect_flat_square(const TetMesh& mesh, const DualSheet& s, int axis, double face_value, double offset, int n) {
+  const double plane = face_value == 0 ? offset : 1 - offset;
+  EXPECT_EQ(s.kind, SheetKind::boundary);
+  EXPECT_EQ(s.status, SheetStatus::closed);
+  for (const SheetStop& stop : s.stops) EXPECT_EQ(stop.reason, SheetStop::Reason::boundary_layer_end);
+  ASSERT_FALSE(s.cuts.empty());
+  for (const EdgeCut& c : s.cuts) EXPECT_NEAR(c.point[axis], plane, 1e-9);
+  // Exactly the tets the plane crosses (one layer of cells away from the face)...
+  const std::vector<TetId> crossed = tets_crossed_by_plane(mesh, axis, plane);
+  EXPECT_EQ(s.tets(), crossed);
+  EXPECT_EQ(crossed.size(), 6u * n * n);
+  // ...and none of the first layer, which lies between the sheet and the face (its zones).
+  std::size_t first_layer = 0, in_sheet = 0;
+  const std::vector<TetId> tets = s.tets();
+  for (std::uint32_t t = 0; t < mesh.num_tets(); ++t) {
+    if (!touches(mesh, TetId(t), axis, face_value)) continue;
+    ++first_layer;
+    in_sheet += std::binary_search(tets.begin(), tets.end(), TetId(t));
+  }
+  EXPECT_EQ(first_layer, 6u * n * n);
+  EXPECT_EQ(in_sheet, 0u);
+  // Normals: the field's axis along the face normal, pointing out.
+  for (const SheetTetPiece& p : s.pieces) EXPECT_NEAR(p.normal[axis], face_value == 0 ? -1.0 : 1.0, 1e-12);
+  // Watertight; open only along the four neighbouring faces.
+  const auto edges = sheet_testing::surface_edges(s);
+  EXPECT_EQ(edges.overused, 0u);
+  EXPECT_EQ(edges.misoriented, 0u);
+  EXPECT_EQ(edges.open.size(), 4u * 2 * n);  // each boundary cell side is cut by one segment per tet face
+  for (const auto& e : edges.open) {
+    const Vec3 a = s.surface_points[e[0]], b = s.surface_points[e[1]];
+    bool side = false;
+    for (int k = 0; k < 3; ++k) {
+      if (k == axis) continue;
+      for (double v : {0.0, 1.0}) side = side || (std::abs(a[k] - v) < 1e-12 && std::abs(b[k] - v) < 1e-12);
+    }
+    EXPECT_TRUE(side);
+  }
+}
+
+TEST(BoundarySheet, CubeFaceSheetIsTheFlatSquareAtTheOffset) {
+  const int n = 8;
   const TetMesh mesh = make_mesh(grid_cube(n));
   const GeometryModel geometry = cube_geometry(mesh);
   ASSERT_EQ(geometry.surfaces.size(), 6u);
   ASSERT_EQ(geometry.count_curves(CurveKind::sharp), 12u);
   const FrameField field = constant_field(mesh, Quat::Identity());
   const SingularityGraph sing = empty_graph(mesh);
-  for (std::size_t skip : {0u, 7u, 31u}) {
-    const BoundaryFaceId face = face_with_normal(mesh, {0, 0, -1}, skip);
-    ASSERT_TRUE(face.valid());
-    auto r = trace_boundary_sheet(mesh, geometry, field, sing, face);
-    ASSERT_TRUE(r.ok()) << r.error().message;
-    const DualSheet& s = *r;
-    EXPECT_EQ(s.kind, SheetKind::boundary);
-    EXPECT_EQ(s.status, SheetStatus::closed);
-    EXPECT_NEAR(s.start_normal[2], -1.0, 1e-12);
-    for (const SheetStop& stop : s.stops) EXPECT_EQ(stop.reason, SheetStop::Reason::boundary_layer_end);
-    // Exactly the tets touching z = 0: the first layer of cells.
-    std::vector<TetId> layer;
-    for (std::uint32_t t = 0; t < mesh.num_tets(); ++t)
-      if (touches(mesh, TetId(t), 2, 0.0)) layer.push_back(TetId(t));
-    EXPECT_EQ(s.tets(), layer);
-    EXPECT_EQ(layer.size(), 6u * n * n);
-    // Flat at half the first layer (midpoints of the edges leaving z = 0); open only along the four
-    // side faces (the sharp edges of z = 0).
-    for (const EdgeCut& c : s.cuts) EXPECT_NEAR(c.point[2], 0.5 / n, 1e-12);
-    for (const SheetTetPiece& p : s.pieces) EXPECT_NEAR(p.normal[2], -1.0, 1e-12);
-    const auto edges = sheet_testing::surface_edges(s);
-    EXPECT_EQ(edges.overused, 0u);
-    EXPECT_EQ(edges.misoriented, 0u);
-    EXPECT_EQ(edges.open.size(), 4u * 2 * n);  // each boundary cell side is cut by one segment per tet face
-    for (const auto& e : edges.open) {
-      const Vec3 a = s.surface_points[e[0]], b = s.surface_points[e[1]];
-      bool side = false;
-      for (int k = 0; k < 2; ++k)
-        for (double v : {0.0, 1.0}) side = side || (std::abs(a[k] - v) < 1e-12 && std::abs(b[k] - v) < 1e-12);
-      EXPECT_TRUE(side);
+  // From every face of the cube, at a few of its boundary faces (corner, edge and inner ones).
+  for (int axis = 0; axis < 3; ++axis) {
+    for (double face_value : {0.0, 1.0}) {
+      Vec3 normal{0, 0, 0};
+      normal[axis] = face_value == 0 ? -1 : 1;
+      for (std::size_t skip : {0u, 7u, 61u, 127u}) {
+        const BoundaryFaceId face = face_with_normal(mesh, normal, skip);
+        ASSERT_TRUE(face.valid());
+        const double offset = expected_offset(mesh, face);
+        // Strictly between grid planes (1 and 2 cells from the face), so the cuts are not snapped.
+        ASSERT_GT(offset, 1.0 / n + 1e-3);
+        ASSERT_LT(offset, 2.0 / n - 1e-3);
+        auto r = trace_boundary_sheet(mesh, geometry, field, sing, face);
+        ASSERT_TRUE(r.ok()) << r.error().message;
+        SCOPED_TRACE(::testing::Message() << "axis " << axis << " face " << face_value << " skip " << skip);
+        EXPECT_NEAR(r->start_normal[axis], normal[axis], 1e-12);
+        expect_flat_square(mesh, *r, axis, face_value, offset, n);
+      }
     }
   }
 }
 
-TEST(BoundarySheet, TiltedFieldStillGivesTheWholeLayer) {
-  // A field tilted by 20 degrees about x: a traced plane would leave the first layer; the boundary
-  // sheet stays in it (its sides are the layer's), and its normals are the field's tilted axis.
+TEST(BoundarySheet, OffsetFollowsTheOptions) {
+  const int n = 8;
+  const TetMesh mesh = make_mesh(grid_cube(n));
+  const GeometryModel geometry = cube_geometry(mesh);
+  const FrameField field = constant_field(mesh, Quat::Identity());
+  const SingularityGraph sing = empty_graph(mesh);
+  SheetOptions options;
+  options.boundary_offset_edges = 2.5;  // 2.5 * 1.138 / 8 = 0.356: between the 2nd and 3rd grid planes
+  const BoundaryFaceId face = face_with_normal(mesh, {0, 0, -1}, 20);
+  ASSERT_TRUE(face.valid());
+  const double offset = expected_offset(mesh, face, options);
+  ASSERT_GT(offset, 2.0 / n + 1e-3);
+  ASSERT_LT(offset, 3.0 / n - 1e-3);
+  auto r = trace_boundary_sheet(mesh, geometry, field, sing, face, options);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  for (const EdgeCut& c : r->cuts) EXPECT_NEAR(c.point[2], offset, 1e-9);
+  EXPECT_EQ(r->tets(), tets_crossed_by_plane(mesh, 2, offset));
+  // Two layers of cells between the sheet and the face.
+  const std::vector<TetId> tets = r->tets();
+  for (std::uint32_t t = 0; t < mesh.num_tets(); ++t) {
+    double zmax = 0;
+    for (VertexId v : mesh.tet_vertices(TetId(t))) zmax = std::max(zmax, mesh.point(v)[2]);
+    if (zmax < 2.0 / n + 1e-12) EXPECT_FALSE(std::binary_search(tets.begin(), tets.end(), TetId(t)));
+  }
+}
+
+TEST(BoundarySheet, TiltedFieldStillGivesTheLevelSet) {
+  // A field tilted by 20 degrees about x: a traced plane would tilt; the boundary sheet stays the level
+  // set at the offset from z = 0 (its sides are the layer's), and its normals are the field's tilted axis.
   const int n = 6;
   const TetMesh mesh = make_mesh(grid_cube(n));
   const GeometryModel geometry = cube_geometry(mesh);
@@ -99,25 +177,35 @@ TEST(BoundarySheet, TiltedFieldStillGivesTheWholeLayer) {
   const DualSheet& s = *r;
   EXPECT_EQ(s.status, SheetStatus::closed);
   EXPECT_TRUE(s.stops.empty());
-  std::vector<TetId> layer;
-  for (std::uint32_t t = 0; t < mesh.num_tets(); ++t)
-    if (touches(mesh, TetId(t), 2, 0.0)) layer.push_back(TetId(t));
-  EXPECT_EQ(s.tets(), layer);
+  const double offset = expected_offset(mesh, face);
+  for (const EdgeCut& c : s.cuts) EXPECT_NEAR(c.point[2], offset, 1e-9);
+  EXPECT_EQ(s.tets(), tets_crossed_by_plane(mesh, 2, offset));
   const Eigen::Vector3d axis = -q.toRotationMatrix().col(2);
   for (const SheetTetPiece& p : s.pieces) EXPECT_NEAR(p.normal[0] * axis.x() + p.normal[1] * axis.y() + p.normal[2] * axis.z(), 1.0, 1e-12);
 }
 
 TEST(BoundarySheet, CornerFaceStartsInTheLayer) {
-  // Every boundary face of the corner cell: the start moves to a crossed tet when needed.
-  const TetMesh mesh = make_mesh(grid_cube(3));
+  // Every boundary face of grid_cube(3): the face's tet lies between the sheet and the surface, so the
+  // start moves to a crossed tet (one cell further in).
+  const int n = 3;
+  const TetMesh mesh = make_mesh(grid_cube(n));
   const GeometryModel geometry = cube_geometry(mesh);
   const FrameField field = constant_field(mesh, Quat::Identity());
   const SingularityGraph sing = empty_graph(mesh);
   for (std::uint32_t f = 0; f < mesh.num_boundary_faces(); ++f) {
-    auto r = trace_boundary_sheet(mesh, geometry, field, sing, BoundaryFaceId(f));
+    const BoundaryFaceId face(f);
+    auto r = trace_boundary_sheet(mesh, geometry, field, sing, face);
     ASSERT_TRUE(r.ok()) << r.error().message;
     EXPECT_EQ(r->status, SheetStatus::closed);
-    EXPECT_EQ(r->tets().size(), 6u * 9);  // one layer of cells along the face's side of the cube
+    const Vec3 normal = mesh.boundary_face_normal(face);
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(normal[k]) > std::abs(normal[axis])) axis = k;
+    const double offset = expected_offset(mesh, face);
+    const double plane = normal[axis] < 0 ? offset : 1 - offset;
+    EXPECT_EQ(r->tets(), tets_crossed_by_plane(mesh, axis, plane));
+    EXPECT_EQ(r->tets().size(), 6u * n * n);
+    for (const EdgeCut& c : r->cuts) EXPECT_NEAR(c.point[axis], plane, 1e-9);
   }
 }
 

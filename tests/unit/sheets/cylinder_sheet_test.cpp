@@ -9,6 +9,7 @@
 #include <set>
 
 #include "dualblock/frame/generate_frame_field.h"
+#include "dualblock/geometry/projection.h"
 #include "dualblock/io/load_model.h"
 #include "dualblock/sheets/dual_sheet.h"
 #include "sheet_test_util.h"
@@ -147,30 +148,81 @@ TEST_F(CylinderSheets, LateralBoundarySheetIsAClosedTubeEndingOnBothCaps) {
   for (std::uint32_t s = 0; s < g.surfaces.size(); ++s)
     if (std::abs(mesh().boundary_face_normal(g.surfaces[s].faces.front())[2]) < 0.5) lateral = SurfaceId(s);
   ASSERT_TRUE(lateral.valid());
-  auto r = trace_boundary_sheet(mesh(), g, cyl_->field, cyl_->singularities, g.surfaces[lateral.index()].faces[17]);
+  const BoundaryFaceId face = g.surfaces[lateral.index()].faces[17];
+  auto r = trace_boundary_sheet(mesh(), g, cyl_->field, cyl_->singularities, face);
   ASSERT_TRUE(r.ok()) << r.error().message;
   const DualSheet& s = *r;
   EXPECT_EQ(s.kind, SheetKind::boundary);
   EXPECT_EQ(s.status, SheetStatus::closed);
   for (const SheetStop& stop : s.stops) EXPECT_EQ(stop.reason, SheetStop::Reason::boundary_layer_end);
-  // Around the whole axis, from one cap to the other, next to the lateral surface.
+  // The level set at the offset from the lateral surface: every cut point at the same distance from its
+  // triangles (the distance is interpolated linearly along each cut edge, exact at the edge's ends), the
+  // offset between the options' bounds, and the tube at radius - offset of the analytic cylinder.
+  const auto fv = mesh().boundary_face_vertices(face);
+  const double h = (norm(mesh().point(fv[0]) - mesh().point(fv[1])) + norm(mesh().point(fv[1]) - mesh().point(fv[2])) +
+                    norm(mesh().point(fv[2]) - mesh().point(fv[0]))) / 3;
+  const SheetOptions options;
+  const auto& lateral_faces = g.surfaces[lateral.index()].faces;
+  auto distance_to_lateral = [&](const Vec3& p) {
+    double best = 1e300;
+    for (BoundaryFaceId f : lateral_faces) {
+      const auto v = mesh().boundary_face_vertices(f);
+      best = std::min(best, norm(closest_point_on_triangle(p, mesh().point(v[0]), mesh().point(v[1]), mesh().point(v[2])) - p));
+    }
+    return best;
+  };
+  ASSERT_FALSE(s.cuts.empty());
+  std::vector<double> distances;
+  for (const EdgeCut& c : s.cuts) distances.push_back(distance_to_lateral(c.point));
+  std::vector<double> sorted = distances;
+  std::sort(sorted.begin(), sorted.end());
+  const double offset = sorted[sorted.size() / 2];
+  EXPECT_GE(offset, options.boundary_offset_min_edges * h - 1e-9);
+  EXPECT_LE(offset, options.boundary_offset_edges * h + 1e-9);
+  double worst = 0, worst_radial = 0;
+  for (std::size_t i = 0; i < s.cuts.size(); ++i) {
+    worst = std::max(worst, std::abs(distances[i] - offset));
+    const Vec3& p = s.cuts[i].point;
+    worst_radial = std::max(worst_radial, std::abs(std::hypot(p[0], p[1]) - (cyl_->radius - offset)));
+  }
+  EXPECT_LT(worst, 0.1 * offset);  // measured 0.07: the distance to the faceted surface is not linear along edges
+  EXPECT_LT(worst_radial, 0.01 * cyl_->radius);
+  // Around the whole axis, from one cap to the other.
   std::vector<int> bins(72, 0);
   double zmin = 1e300, zmax = -1e300;
   for (const EdgeCut& c : s.cuts) {
     const double phi = std::atan2(c.point[1], c.point[0]) + std::numbers::pi;
     ++bins[std::min(71, static_cast<int>(phi / (2 * std::numbers::pi) * 72))];
     zmin = std::min(zmin, c.point[2]), zmax = std::max(zmax, c.point[2]);
-    EXPECT_GT(std::hypot(c.point[0], c.point[1]), cyl_->radius - 3);
   }
   EXPECT_EQ(std::count(bins.begin(), bins.end(), 0), 0);
   EXPECT_LT(zmin, 1e-9);
   EXPECT_GT(zmax, cyl_->height - 1e-9);
+  // It crosses no singular line tet (the offset stays clear of the lines).
+  EXPECT_TRUE(lines_crossed(s).empty());
   // Radial normals, pointing out.
   for (const SheetTetPiece& p : s.pieces) {
     const Vec3 c = mesh().tet_centroid(p.tet);
     const Vec3 radial = normalized(Vec3{c[0], c[1], 0});
     EXPECT_GT(dot(p.normal, radial), 0.9);
   }
+  // Tets lie between the sheet and the lateral surface (its zones there): those holding a lateral
+  // face, and none of them belongs to the sheet.
+  // Between the lateral surface and the singular lines: every line tet vertex is farther from the
+  // surface than the offset (so no line tet is crossed or on the surface side).
+  double line_distance = 1e300;
+  for (std::uint32_t t = 0; t < mesh().num_tets(); ++t)
+    if (cyl_->singularities.tet_line[t] != UINT32_MAX)
+      for (VertexId v : mesh().tet_vertices(TetId(t))) {
+        const Vec3 p = mesh().point(v);
+        if (cyl_->radius - std::hypot(p[0], p[1]) < 4 * offset) line_distance = std::min(line_distance, distance_to_lateral(p));
+      }
+  EXPECT_GT(line_distance, offset);
+  // Every tet holding a lateral face reaches from the surface (positive side) across the sheet.
+  const std::vector<TetId> tets = s.tets();
+  std::size_t in_sheet = 0;
+  for (BoundaryFaceId f : lateral_faces) in_sheet += std::binary_search(tets.begin(), tets.end(), mesh().boundary_face_tet(f));
+  EXPECT_GT(in_sheet, 0u);
   // A tube: open only on the two caps.
   expect_open_only(s, [&](const Vec3& q) { return q[2] < 1e-9 || q[2] > cyl_->height - 1e-9; });
 }
