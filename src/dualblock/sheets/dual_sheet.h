@@ -48,7 +48,10 @@ struct SheetOptions {
   // Bound on the parts of one sheet (1 + self-crossings); a crossing beyond it stops its front.
   // Every front of a layer that crosses another part goes on as that layer's single child layer; a
   // tet holds at most two pieces (a third front reaching it merges there).
-  std::size_t max_layers = 8;
+  // Default 1 (no self-crossing layers): fronts that go round a singular line meet with normals
+  // 90 degrees apart, which the crossing test cannot tell from a true self-intersection, and the
+  // extra layers then sweep the part. Raise it for sheets known to cross themselves.
+  std::size_t max_layers = 1;
   // A cut within vertex_snap (relative to the edge length) of a vertex is a cut through the vertex:
   // resolved symbolically (the vertex lies on the positive side of the sheet) and the cut is clamped
   // into [vertex_snap / 1000, 1 - vertex_snap / 1000], well inside the band, so that a trace leaving

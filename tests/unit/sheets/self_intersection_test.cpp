@@ -40,12 +40,15 @@ TEST(SelfIntersection, FrontsMeetingAtARightAngleCrossAsTwoLayers) {
   }
   const SingularityGraph sing = sheet_testing::empty_graph(mesh);
   const TetLocator locator(mesh);
-  auto r = trace_sheet(mesh, field, sing, locator, {1.55, 0.02, 0.31}, {0, 0, 1});
+  // Self-crossing layers are off by default (max_layers = 1): a front meeting the sheet with
+  // another normal stops there. Allowed here.
+  SheetOptions options;
+  options.max_layers = 8;
+  auto r = trace_sheet(mesh, field, sing, locator, {1.55, 0.02, 0.31}, {0, 0, 1}, options);
   ASSERT_TRUE(r.ok()) << r.error().message;
   const DualSheet& s = *r;
-  SheetOptions defaults;
   EXPECT_GE(s.layers, 2u);
-  EXPECT_LE(s.layers, defaults.max_layers);
+  EXPECT_LE(s.layers, options.max_layers);
   EXPECT_GT(s.self_intersections, 0u);
   // At most two pieces per tet, of different layers.
   std::map<std::uint32_t, std::vector<const SheetTetPiece*>> by_tet;
@@ -70,7 +73,7 @@ TEST(SelfIntersection, FrontsMeetingAtARightAngleCrossAsTwoLayers) {
   const auto& first = by_tet[first_tet];
   EXPECT_LT(dot(first[0]->normal, first[1]->normal), std::cos(std::numbers::pi / 4));
   // Same result again (the layer bookkeeping is deterministic).
-  auto again = trace_sheet(mesh, field, sing, locator, {1.55, 0.02, 0.31}, {0, 0, 1});
+  auto again = trace_sheet(mesh, field, sing, locator, {1.55, 0.02, 0.31}, {0, 0, 1}, options);
   ASSERT_TRUE(again.ok());
   EXPECT_EQ(again->pieces.size(), s.pieces.size());
   EXPECT_EQ(again->surface_triangles, s.surface_triangles);
