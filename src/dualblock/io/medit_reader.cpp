@@ -213,21 +213,6 @@ class MeditParser {
 
 }  // namespace
 
-Expected<RawTetMesh> read_medit(const std::filesystem::path& path) {
-  try {
-    Expected<std::string> text = read_text_file(path);
-    if (!text) return text.error();
-    MeditParser parser(*text);
-    return parser.parse();
-  } catch (const ParseFailure& f) {
-    return input_error(located_message(path, f.line, f.message));
-  } catch (const std::bad_alloc&) {
-    return input_error(path.string() + ": not enough memory to read the file");
-  } catch (const std::exception& e) {
-    return internal_error(path.string() + ": unexpected failure while reading: " + e.what());
-  } catch (...) {
-    return internal_error(path.string() + ": unexpected failure while reading");
-  }
-}
+Expected<RawTetMesh> read_medit(const std::filesystem::path& path) { return parse_text_file<MeditParser>(path); }
 
 }  // namespace dualblock

@@ -1,4 +1,7 @@
 #pragma once
+#include <exception>
+#include <new>
+#include <utility>
 // TextScanner: whitespace-separated tokens of a text held in memory, with 1-based line numbers so
 // that readers can report "FILE:LINE: what is wrong". Shared by the ASCII mesh readers.
 #include <cstddef>
@@ -65,6 +68,27 @@ struct ParseFailure {
 
 [[noreturn]] inline void fail_at(std::size_t line, std::string message) {
   throw ParseFailure{line, std::move(message)};
+}
+
+// Reads the file and runs Parser(text).parse() (a value, throwing ParseFailure), turning ParseFailure
+// into "FILE:LINE: ..." input errors and anything else into an error naming the file: a reader's
+// boundary never throws.
+template <class Parser>
+auto parse_text_file(const std::filesystem::path& path) -> Expected<decltype(std::declval<Parser&>().parse())> {
+  try {
+    Expected<std::string> text = read_text_file(path);
+    if (!text) return text.error();
+    Parser parser(*text);
+    return parser.parse();
+  } catch (const ParseFailure& f) {
+    return input_error(located_message(path, f.line, f.message));
+  } catch (const std::bad_alloc&) {
+    return input_error(path.string() + ": not enough memory to read the file");
+  } catch (const std::exception& e) {
+    return internal_error(path.string() + ": unexpected failure while reading: " + e.what());
+  } catch (...) {
+    return internal_error(path.string() + ": unexpected failure while reading");
+  }
 }
 
 // At most how many tokens a text of `size` characters can hold: caps reserve() against absurd counts.

@@ -539,21 +539,6 @@ class VtkParser {
 
 }  // namespace
 
-Expected<RawTetMesh> read_vtk(const std::filesystem::path& path) {
-  try {
-    Expected<std::string> text = read_text_file(path);
-    if (!text) return text.error();
-    VtkParser parser(*text);
-    return parser.parse();
-  } catch (const ParseFailure& f) {
-    return input_error(located_message(path, f.line, f.message));
-  } catch (const std::bad_alloc&) {
-    return input_error(path.string() + ": not enough memory to read the file");
-  } catch (const std::exception& e) {
-    return internal_error(path.string() + ": unexpected failure while reading: " + e.what());
-  } catch (...) {
-    return internal_error(path.string() + ": unexpected failure while reading");
-  }
-}
+Expected<RawTetMesh> read_vtk(const std::filesystem::path& path) { return parse_text_file<VtkParser>(path); }
 
 }  // namespace dualblock

@@ -1,6 +1,7 @@
 #include "dualblock/session/journal.h"
 
-#include <fstream>
+#include "dualblock/io/text_scanner.h"
+
 #include <map>
 #include <sstream>
 
@@ -132,19 +133,8 @@ Expected<std::vector<JournalEntry>> parse_journal(const std::string& text, const
   return entries;
 }
 
-Expected<std::string> read_text_file(const std::filesystem::path& path, const char* what) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return input_error(path.string() + ": no such file");
-  if (std::filesystem::is_directory(path, ec)) return input_error(path.string() + ": is a directory, not " + what);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return input_error(path.string() + ": cannot open");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
-
 Expected<std::vector<JournalEntry>> read_journal(const std::filesystem::path& path) {
-  auto text = read_text_file(path, "a journal");
+  auto text = read_text_file(path);
   if (!text) return text.error();
   return parse_journal(*text, path.string());
 }

@@ -27,7 +27,6 @@ Expected<std::optional<nlohmann::json>> parse_journal_line(const std::string& li
 // Parses the text (not the commands' meaning beyond validate_command). Errors: "FILE:LINE: ...".
 Expected<std::vector<JournalEntry>> parse_journal(const std::string& text, const std::string& file_name);
 Expected<std::vector<JournalEntry>> read_journal(const std::filesystem::path& path);
-// The file's text, or an error naming it.
-Expected<std::string> read_text_file(const std::filesystem::path& path, const char* what);
+
 
 }  // namespace dualblock

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "dualblock/io/text_scanner.h"
 #include "dualblock/session/journal.h"
 #include "dualblock/session/report.h"
 
@@ -204,7 +205,7 @@ nlohmann::json Session::report() const {
 
 JournalRunResult run_journal(Session& session, const std::filesystem::path& journal) {
   JournalRunResult result;
-  auto text = read_text_file(journal, "a journal");
+  auto text = read_text_file(journal);
   if (!text) {
     result.status = text.error();
     return result;
