@@ -155,18 +155,22 @@ Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryMode
   // The band (approximate distance, an upper bound of the exact one), then the exact distance in it.
   layer.distance = sheet_detail::distance_to_closure(mesh, layer, 4 * layer.offset);
   sheet_detail::exact_distance_in_band(mesh, geometry, layer, layer.distance);
+  // Stay just short of the nearest vertex of a singular line running along the surface (across the
+  // picked normal; a line ending on the surface does not block): its tets stay wholly outside.
+  const double reach = 2 * layer.offset;
+  double nearest_line = std::numeric_limits<double>::infinity();
   for (std::uint32_t t = 0; t < mesh.num_tets(); ++t) {
     const std::uint32_t line = singularities.tet_line[t];
     if (line == UINT32_MAX || line >= singularities.lines.size()) continue;
-    const auto& dir = singularities.lines[line].direction;
+    if (std::abs(dot(singularities.lines[line].direction, normal)) >= std::sqrt(0.5)) continue;
     for (VertexId v : mesh.tet_vertices(TetId(t))) {
       const double d = layer.distance[v.index()];
-      if (!std::isfinite(d) || d == 0) continue;
-      // Only lines along the surface (across the picked normal); one ending on it does not block.
-      if (d < 2 * layer.offset && std::abs(dot(dir, normal)) < std::sqrt(0.5))
-        layer.offset = std::max(options.boundary_offset_min_edges * h, std::min(layer.offset, 0.5 * d));
+      if (std::isfinite(d) && d > 0 && d < reach) nearest_line = std::min(nearest_line, d);
     }
   }
+  if (std::isfinite(nearest_line))
+    layer.offset = std::max(options.boundary_offset_min_edges * h,
+                            std::min(layer.offset, options.boundary_line_clearance * nearest_line));
 
   // The face's tet, or (when all its vertices lie on the layer's surfaces, e.g. in a corner) the first
   // regular tet in breadth-first order over face neighbours inside the layer that the sheet crosses.

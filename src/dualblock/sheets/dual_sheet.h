@@ -18,10 +18,11 @@ namespace dualblock {
 
 struct SheetOptions {
   // Boundary sheets lie at this distance from their surfaces, in edge lengths of the picked face,
-  // reduced to half the distance of a singular line running along the surface, but not below
-  // boundary_offset_min_edges.
+  // reduced to boundary_line_clearance times the distance of the nearest vertex of a singular line
+  // running along the surface (so its tets stay uncut), but not below boundary_offset_min_edges.
   double boundary_offset_edges = 1.5;
   double boundary_offset_min_edges = 0.5;
+  double boundary_line_clearance = 0.9;
   // lambda_t (topological filter). A front of wave i+1 reaching a tet whose vertex sides were set by
   // waves <= i+1-lambda_t with a normal more than self_intersection_angle_deg away is crossing
   // another part of its own sheet: it goes on as a new layer there (a self-intersection; the tets
