@@ -118,7 +118,8 @@ Status Session::add_sheet(const nlohmann::json& command, bool boundary) {
     if (!(norm(dir) > 0)) return input_error("'sheet': 'dir' must not be the zero vector");
     if (!locator().inside(at))
       return input_error(fmt::format("'sheet': the point {} is outside the part", point_text(at)));
-    sheet = trace_sheet(model_->mesh, frames_->field, frames_->singularities, locator().locate(at), dir, options_.sheet);
+    // Through the picked point itself (not its tet's centre): the journal's points are the sheet's.
+    sheet = trace_sheet(model_->mesh, frames_->field, frames_->singularities, locator(), at, dir, options_.sheet);
   }
   if (!sheet) return Error{sheet.error().kind, fmt::format("'{}' at {}: {}", name, point_text(at), sheet.error().message)};
   sheets_.push_back({next_sheet_id_++, std::make_shared<const DualSheet>(std::move(*sheet))});
