@@ -118,6 +118,9 @@ class TetMesh {
   double total_volume_ = 0;
 };
 
+// Smallest barycentric coordinate of p in tet t: >= 0 inside (or on) the tet. O(1).
+double min_barycentric(const TetMesh& mesh, TetId t, const Vec3& p);
+
 struct TetMeshBuildResult {
   TetMesh mesh;
   std::size_t flipped_tets = 0;           // negatively oriented tets that were flipped

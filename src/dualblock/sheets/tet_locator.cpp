@@ -43,19 +43,6 @@ double triangle_distance2(const Vec3& p, const Vec3& a, const Vec3& b, const Vec
   return dist2(a + (vb * denom) * ab + (vc * denom) * ac);
 }
 
-// Smallest barycentric coordinate of p in tet t.
-double min_barycentric(const TetMesh& mesh, TetId t, const Vec3& p) {
-  std::array<Vec3, 4> x;
-  for (int i = 0; i < 4; ++i) x[i] = mesh.point(mesh.tet_vertex(t, i));
-  const double vol = signed_tet_volume(x[0], x[1], x[2], x[3]);
-  double m = 1e300;
-  for (int i = 0; i < 4; ++i) {
-    auto y = x;
-    y[i] = p;
-    m = std::min(m, signed_tet_volume(y[0], y[1], y[2], y[3]) / vol);
-  }
-  return m;
-}
 
 }  // namespace
 

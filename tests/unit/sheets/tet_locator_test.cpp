@@ -21,18 +21,6 @@ class Lcg {
   std::uint64_t state_;
 };
 
-double min_barycentric(const TetMesh& mesh, TetId t, const Vec3& p) {
-  std::array<Vec3, 4> x;
-  for (int i = 0; i < 4; ++i) x[i] = mesh.point(mesh.tet_vertex(t, i));
-  const double vol = signed_tet_volume(x[0], x[1], x[2], x[3]);
-  double m = 1e300;
-  for (int i = 0; i < 4; ++i) {
-    auto y = x;
-    y[i] = p;
-    m = std::min(m, signed_tet_volume(y[0], y[1], y[2], y[3]) / vol);
-  }
-  return m;
-}
 
 TEST(TetLocator, FindsTheTetContainingRandomPoints) {
   const TetMesh mesh = fixtures::make_mesh(fixtures::grid_cube(7, {1, 2, 3}, 0.4));
