@@ -37,4 +37,29 @@ Status write_file_atomically(const std::filesystem::path& path, std::string_view
   return Ok{};
 }
 
+Status append_line_synced(const std::filesystem::path& path, std::string_view line) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) return input_error(path.string() + ": cannot append: " + std::strerror(errno));
+  std::string text(line);
+  text += '\n';
+  std::size_t written = 0;
+  while (written < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + written, text.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const std::string reason = std::strerror(errno);
+      ::close(fd);
+      return input_error(path.string() + ": cannot append: " + reason);
+    }
+    written += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    const std::string reason = std::strerror(errno);
+    ::close(fd);
+    return input_error(path.string() + ": cannot append: " + reason);
+  }
+  ::close(fd);
+  return Ok{};
+}
+
 }  // namespace dualblock

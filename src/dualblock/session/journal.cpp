@@ -41,6 +41,13 @@ const std::map<std::string, std::map<std::string, FieldSpec>>& vocabulary() {
       {"remove_sheet", {{"id", {FieldType::positive_integer, true}}}},
       {"check", {{"relax_3_5", {FieldType::boolean, false}}}},
       {"blocks", {}},
+      {"hex",
+       {{"size", {FieldType::positive_number, false}},
+        {"cells", {FieldType::positive_integer, false}},
+        {"smooth", {FieldType::boolean, false}}}},
+      {"export", {{"path", {FieldType::string, true}}}},
+      {"undo", {}},
+      {"redo", {}},
   };
   return commands;
 }

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "dualblock/io/atomic_write.h"
 #include "dualblock/io/text_scanner.h"
 #include "dualblock/session/journal.h"
 #include "dualblock/session/report.h"
@@ -17,6 +18,34 @@ Session::Session(SessionOptions options) : options_(std::move(options)) {}
 Status Session::execute(const nlohmann::json& command, const std::filesystem::path& base_dir) {
   if (auto ok = validate_command(command); !ok) return ok;
   const std::string cmd = command.at("cmd").get<std::string>();
+  if (cmd == "undo" || cmd == "redo") {
+    auto& from = cmd == "undo" ? undo_ : redo_;
+    auto& to = cmd == "undo" ? redo_ : undo_;
+    if (from.empty()) return input_error(fmt::format("'{}': there is nothing to {}", cmd, cmd));
+    if (auto ok = append_to_journal_file(command); !ok) return ok;
+    to.push_back(std::move(state_));
+    state_ = std::move(from.back());
+    from.pop_back();
+    journal_.push_back(command);
+    return Ok{};
+  }
+  // Commands work on the live state; on failure the snapshot is put back, so nothing changes.
+  SessionState before = state_;
+  Status ok = dispatch(cmd, command, base_dir);
+  if (ok) ok = append_to_journal_file(command);
+  if (!ok) {
+    state_ = std::move(before);
+    return ok;
+  }
+  if (cmd != "export") {
+    undo_.push_back(std::move(before));
+    redo_.clear();
+  }
+  journal_.push_back(command);
+  return Ok{};
+}
+
+Status Session::dispatch(const std::string& cmd, const nlohmann::json& command, const std::filesystem::path& base_dir) {
   if (cmd == "load") return load(command, base_dir);
   if (cmd == "frame") return frame(command);
   if (cmd == "sheet") return add_sheet(command, false);
@@ -25,6 +54,11 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
   if (cmd == "check") return run_check(command);
   if (cmd == "blocks") return run_blocks();
   return internal_error("command '" + cmd + "' is validated but not implemented");
+}
+
+Status Session::append_to_journal_file(const nlohmann::json& command) {
+  if (!options_.journal_path) return Ok{};
+  return append_line_synced(*options_.journal_path, command.dump());
 }
 
 Status Session::load(const nlohmann::json& command, const std::filesystem::path& base_dir) {
@@ -42,30 +76,28 @@ Status Session::load(const nlohmann::json& command, const std::filesystem::path&
   if (command.contains("feature_angle")) options.feature_angle_deg = command.at("feature_angle").get<double>();
   auto model = load_model(path, options, options_.callbacks);
   if (!model) return model.error();
-  model_ = std::make_shared<const Model>(std::move(*model));
-  frames_.reset();
-  sheets_.clear();
-  check_.reset();
-  blocks_.reset();
-  locator_.reset();
-  projector_.reset();
+  state_.model = std::make_shared<const Model>(std::move(*model));
+  state_.frames.reset();
+  state_.sheets.clear();
+  state_.check.reset();
+  state_.blocks.reset();
   return Ok{};
 }
 
 Status Session::frame(const nlohmann::json& command) {
-  if (!model_) return input_error("'frame': no model is loaded (run 'load' first)");
+  if (!state_.model) return input_error("'frame': no model is loaded (run 'load' first)");
   const auto start = std::chrono::steady_clock::now();
   const std::string source = command.value("source", std::string("generate"));
   auto stage = std::make_shared<FrameStage>();
   if (source == "file") {
-    if (!model_->frame_axes)
+    if (!state_.model->frame_axes)
       return input_error(fmt::format("'frame': source 'file' but {} carries no frames (a GMDS .vtk with "
                                      "FF_X_POS/FF_Y_POS/FF_Z_POS vectors does)",
-                                     model_->info.path));
-    auto field = frame_field_from_axes(*model_->frame_axes, &stage->max_file_deviation_deg);
-    if (!field) return input_error(model_->info.path + ": " + field.error().message);
+                                     state_.model->info.path));
+    auto field = frame_field_from_axes(*state_.model->frame_axes, &stage->max_file_deviation_deg);
+    if (!field) return input_error(state_.model->info.path + ": " + field.error().message);
     stage->field = std::move(*field);
-    stage->metrics = measure_frame_field(model_->mesh, model_->geometry, stage->field);
+    stage->metrics = measure_frame_field(state_.model->mesh, state_.model->geometry, stage->field);
   } else {
     FrameFieldOptions options = options_.frame;
     if (command.contains("iterations")) options.max_iterations = command.at("iterations").get<int>();
@@ -73,17 +105,17 @@ Status Session::frame(const nlohmann::json& command) {
     if (command.contains("tau")) options.tau_factor = command.at("tau").get<double>();
     if (command.contains("weights"))
       options.weights = command.at("weights").get<std::string>() == "cotan" ? EdgeWeights::cotan : EdgeWeights::uniform;
-    auto result = generate_frame_field(model_->mesh, model_->geometry, options, options_.callbacks);
+    auto result = generate_frame_field(state_.model->mesh, state_.model->geometry, options, options_.callbacks);
     if (!result) return result.error();
     stage->field = std::move(result->field);
     stage->metrics = result->metrics;
   }
-  stage->singularities = detect_singularities(model_->mesh, stage->field);
+  stage->singularities = detect_singularities(state_.model->mesh, stage->field);
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  frames_ = std::move(stage);
-  sheets_.clear();
-  check_.reset();
-  blocks_.reset();
+  state_.frames = std::move(stage);
+  state_.sheets.clear();
+  state_.check.reset();
+  state_.blocks.reset();
   return Ok{};
 }
 
@@ -93,113 +125,140 @@ std::string point_text(const Vec3& p) { return fmt::format("({:.6g}, {:.6g}, {:.
 }  // namespace
 
 const TetLocator& Session::locator() {
-  if (!locator_) locator_ = std::make_shared<TetLocator>(model_->mesh);
+  if (searches_model_ != state_.model.get()) {
+    locator_.reset();
+    projector_.reset();
+    searches_model_ = state_.model.get();
+  }
+  if (!locator_) locator_ = std::make_shared<TetLocator>(state_.model->mesh);
   return *locator_;
 }
 
 const BoundaryProjector& Session::projector() {
-  if (!projector_) projector_ = std::make_shared<BoundaryProjector>(model_->mesh, model_->geometry);
+  if (searches_model_ != state_.model.get()) {
+    locator_.reset();
+    projector_.reset();
+    searches_model_ = state_.model.get();
+  }
+  if (!projector_) projector_ = std::make_shared<BoundaryProjector>(state_.model->mesh, state_.model->geometry);
   return *projector_;
 }
 
-Status Session::add_sheet(const nlohmann::json& command, bool boundary) {
+Expected<DualSheet> Session::trace(const nlohmann::json& command, bool boundary) {
   const char* name = boundary ? "boundary_sheet" : "sheet";
-  if (!model_) return input_error(fmt::format("'{}': no model is loaded (run 'load' first)", name));
-  if (!frames_) return input_error(fmt::format("'{}': no frame field (run 'frame' first)", name));
+  if (!state_.model) return input_error(fmt::format("'{}': no model is loaded (run 'load' first)", name));
+  if (!state_.frames) return input_error(fmt::format("'{}': no frame field (run 'frame' first)", name));
   const Vec3 at = vec3_of(command.at("at"));
   Expected<DualSheet> sheet = input_error("");
   if (boundary) {
     const BoundaryProjectionResult nearest = projector().project_on_boundary(at);
     if (!nearest.face.valid()) return input_error("'boundary_sheet': the model has no boundary faces");
-    sheet = trace_boundary_sheet(model_->mesh, model_->geometry, frames_->field, frames_->singularities, nearest.face,
-                                 options_.sheet);
+    sheet = trace_boundary_sheet(state_.model->mesh, state_.model->geometry, state_.frames->field,
+                                 state_.frames->singularities, nearest.face, options_.sheet);
   } else {
     const Vec3 dir = vec3_of(command.at("dir"));
     if (!(norm(dir) > 0)) return input_error("'sheet': 'dir' must not be the zero vector");
     if (!locator().inside(at))
       return input_error(fmt::format("'sheet': the point {} is outside the part", point_text(at)));
     // Through the picked point itself (not its tet's centre): the journal's points are the sheet's.
-    sheet = trace_sheet(model_->mesh, frames_->field, frames_->singularities, locator(), at, dir, options_.sheet);
+    sheet = trace_sheet(state_.model->mesh, state_.frames->field, state_.frames->singularities, locator(), at, dir,
+                        options_.sheet);
   }
   if (!sheet) return Error{sheet.error().kind, fmt::format("'{}' at {}: {}", name, point_text(at), sheet.error().message)};
-  sheets_.push_back({next_sheet_id_++, std::make_shared<const DualSheet>(std::move(*sheet))});
-  check_.reset();
-  blocks_.reset();
+  return sheet;
+}
+
+Expected<std::shared_ptr<const DualSheet>> Session::preview_sheet(const nlohmann::json& command) {
+  if (auto ok = validate_command(command); !ok) return ok.error();
+  const std::string cmd = command.at("cmd").get<std::string>();
+  if (cmd != "sheet" && cmd != "boundary_sheet")
+    return input_error(fmt::format("a preview traces a 'sheet' or 'boundary_sheet' command, not '{}'", cmd));
+  auto sheet = trace(command, cmd == "boundary_sheet");
+  if (!sheet) return sheet.error();
+  return std::shared_ptr<const DualSheet>(std::make_shared<const DualSheet>(std::move(*sheet)));
+}
+
+Status Session::add_sheet(const nlohmann::json& command, bool boundary) {
+  auto sheet = trace(command, boundary);
+  if (!sheet) return sheet.error();
+  state_.sheets.push_back({state_.next_sheet_id++, std::make_shared<const DualSheet>(std::move(*sheet))});
+  state_.check.reset();
+  state_.blocks.reset();
   return Ok{};
 }
 
 Status Session::remove_sheet(const nlohmann::json& command) {
   const auto id = command.at("id").get<std::uint32_t>();
-  auto it = std::find_if(sheets_.begin(), sheets_.end(), [&](const SessionSheet& s) { return s.id == id; });
-  if (it == sheets_.end()) {
+  auto it = std::find_if(state_.sheets.begin(), state_.sheets.end(), [&](const SessionSheet& s) { return s.id == id; });
+  if (it == state_.sheets.end()) {
     std::string ids;
-    for (const auto& s : sheets_) ids += (ids.empty() ? "" : ", ") + std::to_string(s.id);
+    for (const auto& s : state_.sheets) ids += (ids.empty() ? "" : ", ") + std::to_string(s.id);
     return input_error(fmt::format("'remove_sheet': there is no sheet {} (sheets: {})", id, ids.empty() ? "none" : ids));
   }
-  sheets_.erase(it);
-  check_.reset();
-  blocks_.reset();
+  state_.sheets.erase(it);
+  state_.check.reset();
+  state_.blocks.reset();
   return Ok{};
 }
 
 std::vector<SheetRef> Session::sheet_refs() const {
   std::vector<SheetRef> refs;
-  for (const auto& s : sheets_) refs.push_back({s.id, s.sheet.get()});
+  for (const auto& s : state_.sheets) refs.push_back({s.id, s.sheet.get()});
   return refs;
 }
 
 Status Session::run_check(const nlohmann::json& command) {
-  if (!frames_) return input_error("'check': no frame field (run 'frame' first)");
+  if (!state_.frames) return input_error("'check': no frame field (run 'frame' first)");
   const auto start = std::chrono::steady_clock::now();
   auto stage = std::make_shared<CheckStage>();
   const auto refs = sheet_refs();
-  stage->dual = build_dual_structure(model_->mesh, model_->geometry, frames_->singularities, refs);
+  stage->dual = build_dual_structure(state_.model->mesh, state_.model->geometry, state_.frames->singularities, refs);
   ValidityOptions options;
   options.relax_3_5_lines = command.value("relax_3_5", false);
-  stage->validity = check_validity(model_->mesh, model_->geometry, frames_->singularities, refs, stage->dual, options);
+  stage->validity = check_validity(state_.model->mesh, state_.model->geometry, state_.frames->singularities, refs, stage->dual, options);
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  check_ = std::move(stage);
-  blocks_.reset();
+  state_.check = std::move(stage);
+  state_.blocks.reset();
   return Ok{};
 }
 
 Status Session::run_blocks() {
-  if (!frames_) return input_error("'blocks': no frame field (run 'frame' first)");
-  if (!check_) {
+  if (!state_.frames) return input_error("'blocks': no frame field (run 'frame' first)");
+  if (!state_.check) {
     if (auto ok = run_check(nlohmann::json::object()); !ok) return ok;
   }
-  if (!check_->validity.valid) {
-    const auto& first = check_->validity.violations.front();
+  if (!state_.check->validity.valid) {
+    const auto& first = state_.check->validity.violations.front();
     return input_error(fmt::format("'blocks': the dual structure is invalid ({} violation{}; first, rule {}: {})",
-                                   check_->validity.violations.size(), check_->validity.violations.size() > 1 ? "s" : "",
+                                   state_.check->validity.violations.size(), state_.check->validity.violations.size() > 1 ? "s" : "",
                                    first.rule, first.message));
   }
   const auto start = std::chrono::steady_clock::now();
-  auto blocks = extract_blocks(model_->mesh, model_->geometry, projector(), sheet_refs(), check_->dual);
+  auto blocks = extract_blocks(state_.model->mesh, state_.model->geometry, projector(), sheet_refs(), state_.check->dual);
   if (!blocks) return blocks.error();
   auto stage = std::make_shared<BlockStage>();
   stage->blocks = std::move(*blocks);
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  blocks_ = std::move(stage);
+  state_.blocks = std::move(stage);
   return Ok{};
 }
 
 nlohmann::json Session::report() const {
   nlohmann::json r = nlohmann::json::object();
-  if (model_) r = model_report(*model_);
-  if (frames_) {
-    const auto stage_report = frame_report(*frames_);
+  if (state_.model) r = model_report(*state_.model);
+  if (state_.frames) {
+    const auto stage_report = frame_report(*state_.frames);
     for (const auto& [key, value] : stage_report.items()) r[key] = value;
-    r["timings_s"]["frame"] = frames_->seconds;
+    r["timings_s"]["frame"] = state_.frames->seconds;
   }
-  if (model_ && frames_) r["sheets"] = sheets_report(sheets_);
-  if (check_) {
-    r["validity"] = validity_report(*check_);
-    r["timings_s"]["check"] = check_->seconds;
+  if (state_.model && state_.frames) r["sheets"] = sheets_report(state_.sheets);
+  if (state_.check) {
+    r["validity"] = validity_report(*state_.check);
+    r["timings_s"]["check"] = state_.check->seconds;
   }
-  if (blocks_) {
-    r["blocks"] = blocks_report(blocks_->blocks);
-    r["timings_s"]["blocks"] = blocks_->seconds;
+  if (state_.blocks) {
+    r["blocks"] = blocks_report(state_.blocks->blocks);
+    r["timings_s"]["blocks"] = state_.blocks->seconds;
   }
   return r;
 }

@@ -53,20 +53,45 @@ struct SessionOptions {
   FrameFieldOptions frame;  // defaults for "frame"
   SheetOptions sheet;       // for "sheet" and "boundary_sheet"
   Callbacks callbacks;  // progress and messages
+  // When set, every accepted command is appended to this file as one JSON line, flushed and
+  // synced before execute() returns, so an interrupted session resumes with `dualblock run`.
+  std::optional<std::filesystem::path> journal_path;
+};
+
+// Everything a command can change. Stages are shared and immutable, so a snapshot (for undo) is
+// a handful of pointer copies.
+struct SessionState {
+  std::shared_ptr<const Model> model;
+  std::shared_ptr<const FrameStage> frames;  // downstream of model: reset when it changes
+  std::vector<SessionSheet> sheets;          // downstream of frames
+  std::uint32_t next_sheet_id = 1;
+  std::shared_ptr<const CheckStage> check;   // downstream of sheets
+  std::shared_ptr<const BlockStage> blocks;  // downstream of check
 };
 
 class Session {
  public:
   explicit Session(SessionOptions options = {});
 
-  // Runs one command; relative paths resolve against base_dir. A failed command changes nothing.
+  // Runs one command; relative paths resolve against base_dir. A failed command changes nothing and
+  // is not journaled. "undo" and "redo" step through the states before and after each accepted
+  // state-changing command (every command but "export").
   Status execute(const nlohmann::json& command, const std::filesystem::path& base_dir);
 
-  const Model* model() const { return model_.get(); }
-  const FrameStage* frames() const { return frames_.get(); }
-  const std::vector<SessionSheet>& sheets() const { return sheets_; }
-  const CheckStage* check() const { return check_.get(); }
-  const BlockStage* blocks() const { return blocks_.get(); }
+  // Traces the sheet of a "sheet" or "boundary_sheet" command without accepting it.
+  Expected<std::shared_ptr<const DualSheet>> preview_sheet(const nlohmann::json& command);
+
+  bool can_undo() const { return !undo_.empty(); }
+  bool can_redo() const { return !redo_.empty(); }
+  // The accepted commands, in order (undo and redo included): replayed, they give this state.
+  const std::vector<nlohmann::json>& journal() const { return journal_; }
+
+  const Model* model() const { return state_.model.get(); }
+  const FrameStage* frames() const { return state_.frames.get(); }
+  const std::vector<SessionSheet>& sheets() const { return state_.sheets; }
+  const CheckStage* check() const { return state_.check.get(); }
+  const BlockStage* blocks() const { return state_.blocks.get(); }
+  const SessionState& state() const { return state_; }
   // The report of everything computed so far (keys of docs/journal.md).
   nlohmann::json report() const;
 
@@ -77,18 +102,20 @@ class Session {
   Status remove_sheet(const nlohmann::json& command);
   Status run_check(const nlohmann::json& command);
   Status run_blocks();
+  Status dispatch(const std::string& cmd, const nlohmann::json& command, const std::filesystem::path& base_dir);
+  Status append_to_journal_file(const nlohmann::json& command);
+  Expected<DualSheet> trace(const nlohmann::json& command, bool boundary);
   std::vector<SheetRef> sheet_refs() const;
   // Lazily built per model; they keep references into *model_.
   const TetLocator& locator();
   const BoundaryProjector& projector();
 
   SessionOptions options_;
-  std::shared_ptr<const Model> model_;
-  std::shared_ptr<const FrameStage> frames_;  // downstream of model_: reset when it changes
-  std::vector<SessionSheet> sheets_;          // downstream of frames_
-  std::uint32_t next_sheet_id_ = 1;
-  std::shared_ptr<const CheckStage> check_;   // downstream of sheets_
-  std::shared_ptr<const BlockStage> blocks_;  // downstream of check_
+  SessionState state_;
+  std::vector<SessionState> undo_, redo_;
+  std::vector<nlohmann::json> journal_;
+  // Built on demand for the model they point into (state_.model may change under undo).
+  const Model* searches_model_ = nullptr;
   std::shared_ptr<TetLocator> locator_;
   std::shared_ptr<BoundaryProjector> projector_;
 };
