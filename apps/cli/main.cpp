@@ -184,6 +184,12 @@ int run_journal_command(const std::string& journal, const std::string& out_dir, 
       }
       if (auto ok = write_sheets_vtk(fs::path(out_dir) / "sheets.vtk", all); !ok) return report_error(ok.error());
     }
+    if (session.check())
+      if (auto ok = write_zones_vtk(fs::path(out_dir) / "zones.vtk", session.model()->mesh, session.check()->dual); !ok)
+        return report_error(ok.error());
+    if (session.blocks())
+      if (auto ok = write_blocks_vtk(fs::path(out_dir) / "blocks.vtk", session.blocks()->blocks); !ok)
+        return report_error(ok.error());
   }
   if (!result.status) return report_error(result.status.error());
   print_report(report, common.json);

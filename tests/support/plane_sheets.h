@@ -40,7 +40,7 @@ inline DualSheet plane_sheet(const TetMesh& mesh, const Vec3& origin, const Vec3
     const double a = side(ev[0]), b = side(ev[1]);
     if ((a < 0) == (b < 0)) continue;
     const double t = a / (a - b);
-    sheet.cuts.push_back({EdgeId(e), 0, t, mesh.point(ev[0]) + t * (mesh.point(ev[1]) - mesh.point(ev[0]))});
+    sheet.cuts.push_back({EdgeId(e), 0, t, mesh.point(ev[0]) + t * (mesh.point(ev[1]) - mesh.point(ev[0])), normal});
   }
   for (std::uint32_t t = 0; t < mesh.num_tets(); ++t) {
     int neg = 0;

@@ -166,10 +166,10 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
         has_all = has_all && std::binary_search(zone.bounding_sheets.begin(), zone.bounding_sheets.end(), m.sheet);
       if (!has_all) continue;
       Candidate c{std::numeric_limits<double>::infinity(), z, {}};
-      for (TetId t : zone.tets) {
-        const Vec3 centroid = mesh.tet_centroid(t);
-        const double d = norm(centroid - node.centre);
-        if (d < c.distance) c.distance = d, c.nearest = centroid;
+      // Its nearest vertex: zones one tet thick have vertices but no uncut tet.
+      for (VertexId v : zone.vertices) {
+        const double d = norm(mesh.point(v) - node.centre);
+        if (d < c.distance) c.distance = d, c.nearest = mesh.point(v);
       }
       candidates.push_back(c);
     }

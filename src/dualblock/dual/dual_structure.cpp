@@ -36,66 +36,104 @@ void build_memberships(const TetMesh& mesh, const std::vector<SheetRef>& sheets,
     std::sort(dual.memberships.begin() + dual.membership_offsets[t], dual.memberships.begin() + dual.membership_offsets[t + 1]);
 }
 
-void build_zones(const TetMesh& mesh, const GeometryModel& geometry, const SingularityGraph& singularities,
-                 DualStructure& dual) {
-  const std::size_t nt = mesh.num_tets();
-  dual.tet_zone.assign(nt, UINT32_MAX);
-  std::vector<TetId> queue;
-  for (std::uint32_t seed = 0; seed < nt; ++seed) {
-    if (dual.tet_zone[seed] != UINT32_MAX || dual.pieces_in(TetId(seed)) != 0) continue;
-    const auto zone_id = static_cast<std::uint32_t>(dual.zones.size());
-    DualZone zone;
-    queue.assign(1, TetId(seed));
-    dual.tet_zone[seed] = zone_id;
-    for (std::size_t head = 0; head < queue.size(); ++head) {
-      const TetId t = queue[head];
-      zone.tets.push_back(t);
-      for_each_edge_neighbour(mesh, t, [&](TetId u) {
-        if (dual.tet_zone[u.index()] != UINT32_MAX || dual.pieces_in(u) != 0) return;
-        dual.tet_zone[u.index()] = zone_id;
-        queue.push_back(u);
-      });
-    }
-    std::sort(zone.tets.begin(), zone.tets.end());
-    dual.zones.push_back(std::move(zone));
-  }
+std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t v) {
+  while (parent[v] != v) v = parent[v] = parent[parent[v]];
+  return v;
+}
 
-  const bool classified = geometry.vertex_classification.size() == mesh.num_vertices();
+// Zones: the tets in no sheet, edge-connected (Algorithm 3), joined where their vertices are linked
+// by mesh edges no sheet cuts. The band of cut tets around a sheet is wider than the sheet: where a
+// thin layer (between a boundary sheet and its surface) or a crossing of bands pinches the uncut
+// tets apart, or leaves none, the vertices still tell one region of the part minus the sheets.
+// A region of at least kMinTetlessZoneVertices vertices without an uncut tet is a zone too (a layer
+// one tet thick); fewer is a vertex boxed in where sheets cross, not a region.
+constexpr std::size_t kMinTetlessZoneVertices = 4;
+
+void build_zones(const TetMesh& mesh, const GeometryModel& geometry, const SingularityGraph& singularities,
+                 const std::vector<SheetRef>& sheets, DualStructure& dual) {
+  const std::size_t nt = mesh.num_tets(), nv = mesh.num_vertices();
+  std::vector<char> cut(mesh.num_edges(), 0);
+  for (const SheetRef& s : sheets)
+    for (const EdgeCut& c : s.sheet->cuts) cut[c.edge.index()] = 1;
+  std::vector<std::uint32_t> parent(nv);
+  for (std::uint32_t v = 0; v < nv; ++v) parent[v] = v;
+  for (std::uint32_t e = 0; e < mesh.num_edges(); ++e) {
+    if (cut[e]) continue;
+    const auto [a, b] = mesh.edge_vertices(EdgeId(e));
+    const std::uint32_t ra = find_root(parent, a.index()), rb = find_root(parent, b.index());
+    if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+  }
+  // Number regions: first those holding uncut tets, by smallest tet; then the tetless ones, by
+  // smallest vertex.
+  std::vector<std::uint32_t> zone_of_root(nv, UINT32_MAX);
+  dual.tet_zone.assign(nt, UINT32_MAX);
+  for (std::uint32_t t = 0; t < nt; ++t) {
+    if (dual.pieces_in(TetId(t)) != 0) continue;
+    const std::uint32_t root = find_root(parent, mesh.tet_vertices(TetId(t))[0].index());
+    if (zone_of_root[root] == UINT32_MAX) {
+      zone_of_root[root] = static_cast<std::uint32_t>(dual.zones.size());
+      dual.zones.emplace_back();
+    }
+    dual.tet_zone[t] = zone_of_root[root];
+    dual.zones[zone_of_root[root]].tets.push_back(TetId(t));
+  }
+  std::vector<std::uint32_t> region_size(nv, 0);
+  for (std::uint32_t v = 0; v < nv; ++v) ++region_size[find_root(parent, v)];
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    const std::uint32_t root = find_root(parent, v);
+    if (zone_of_root[root] != UINT32_MAX || region_size[root] < kMinTetlessZoneVertices) continue;
+    zone_of_root[root] = static_cast<std::uint32_t>(dual.zones.size());
+    dual.zones.emplace_back();
+  }
+  dual.vertex_zone.assign(nv, UINT32_MAX);
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    const std::uint32_t z = zone_of_root[find_root(parent, v)];
+    dual.vertex_zone[v] = z;
+    if (z != UINT32_MAX) dual.zones[z].vertices.push_back(VertexId(v));
+  }
+  // A sheet bounds the zones of the two ends of every edge it cuts.
+  for (const SheetRef& s : sheets)
+    for (const EdgeCut& c : s.sheet->cuts)
+      for (VertexId v : mesh.edge_vertices(c.edge))
+        if (dual.vertex_zone[v.index()] != UINT32_MAX) dual.zones[dual.vertex_zone[v.index()]].bounding_sheets.push_back(s.id);
+
+  const bool classified = geometry.vertex_classification.size() == nv;
   for (std::size_t z = 0; z < dual.zones.size(); ++z) {
     DualZone& zone = dual.zones[z];
-    std::vector<VertexId> vertices;
-    vertices.reserve(zone.tets.size() * 4);
     double volume = 0;
     Vec3 weighted{0, 0, 0};
     for (TetId t : zone.tets) {
-      for (VertexId v : mesh.tet_vertices(t)) vertices.push_back(v);
       const double vol = mesh.tet_volume(t);
       volume += vol;
       weighted = weighted + vol * mesh.tet_centroid(t);
-      for (int f = 0; f < 4; ++f) {
-        const TetId n = mesh.tet_neighbour(t, f);
-        if (!n.valid()) continue;
-        for (std::uint32_t k = dual.membership_offsets[n.index()]; k < dual.membership_offsets[n.index() + 1]; ++k)
-          zone.bounding_sheets.push_back(dual.memberships[k].sheet);
-      }
       if (t.index() < singularities.tet_point.size() && singularities.tet_point[t.index()] != UINT32_MAX)
         zone.points.push_back(singularities.tet_point[t.index()]);
       if (t.index() < singularities.tet_line.size() && singularities.tet_line[t.index()] != UINT32_MAX)
         zone.lines.push_back(singularities.tet_line[t.index()]);
     }
-    sort_unique(vertices);
     sort_unique(zone.bounding_sheets);
     sort_unique(zone.points);
     sort_unique(zone.lines);
-    zone.centre = volume > 0 ? (1.0 / volume) * weighted : mesh.tet_centroid(zone.tets.front());
+    if (volume > 0) {
+      zone.centre = (1.0 / volume) * weighted;
+    } else {
+      Vec3 sum{0, 0, 0};
+      for (VertexId v : zone.vertices) sum = sum + mesh.point(v);
+      zone.centre = (1.0 / static_cast<double>(zone.vertices.size())) * sum;
+    }
     double best = std::numeric_limits<double>::infinity();
     for (TetId t : zone.tets) {
       const double d = norm(mesh.tet_centroid(t) - zone.centre);
       if (d < best) best = d, zone.inside = mesh.tet_centroid(t);
     }
+    if (zone.tets.empty())
+      for (VertexId v : zone.vertices) {
+        const double d = norm(mesh.point(v) - zone.centre);
+        if (d < best) best = d, zone.inside = mesh.point(v);
+      }
     zone.dim = 3;
     if (!classified) continue;
-    for (VertexId v : vertices) {
+    for (VertexId v : zone.vertices) {
       const Classification c = geometry.vertex_classification[v.index()];
       if (c.dim < zone.dim) {
         zone.dim = c.dim;
@@ -166,7 +204,7 @@ DualStructure build_dual_structure(const TetMesh& mesh, const GeometryModel& geo
                                    const std::vector<SheetRef>& sheets) {
   DualStructure dual;
   build_memberships(mesh, sheets, dual);
-  build_zones(mesh, geometry, singularities, dual);
+  build_zones(mesh, geometry, singularities, sheets, dual);
   build_nodes(mesh, dual);
   return dual;
 }

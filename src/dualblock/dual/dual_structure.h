@@ -29,12 +29,13 @@ struct SheetMembership {
 };
 
 struct DualZone {
-  std::vector<TetId> tets;            // sorted
+  std::vector<TetId> tets;            // sorted; the tets crossed by no sheet (none in a layer one tet thick)
+  std::vector<VertexId> vertices;     // sorted; the mesh vertices of the region
   std::uint8_t dim = 3;               // lowest dimension of the geometric entities its vertices lie on
   std::vector<std::uint32_t> entities;  // ids of the entities of that dimension (sorted)
   std::vector<GeomVertexId> corners;  // geometric corner vertices among its vertices (sorted)
   std::vector<CurveId> sharp_curves;  // sharp curves its vertices lie on (sorted)
-  std::vector<std::uint32_t> bounding_sheets;  // SheetRef ids of the sheets it touches (sorted)
+  std::vector<std::uint32_t> bounding_sheets;  // SheetRef ids of the sheets cutting an edge at its vertices (sorted)
   std::vector<std::uint32_t> points;  // singular points held (index into SingularityGraph::points)
   std::vector<std::uint32_t> lines;   // singular lines crossing it (index into SingularityGraph::lines)
   Vec3 centre{};                      // volume-weighted centroid of its tets
@@ -54,14 +55,18 @@ struct DualStructure {
   std::vector<std::uint32_t> membership_offsets;
   std::vector<SheetMembership> memberships;
   std::vector<std::uint32_t> tet_zone;  // #T, zone index or UINT32_MAX for tets in a sheet
+  std::vector<std::uint32_t> vertex_zone;  // #V, zone index (UINT32_MAX: a vertex boxed in by sheets)
   std::vector<DualZone> zones;
   std::vector<DualNode> nodes;  // sorted by (label, smallest tet)
 
   std::size_t pieces_in(TetId t) const { return membership_offsets[t.index() + 1] - membership_offsets[t.index()]; }
 };
 
-// Zones are the connected sets of tets crossed by no sheet, through shared edges (Algorithm 3).
-// Cost: O(#T + total sheet size).
+// Zones are the regions of the part that no sheet separates: the connected sets of tets crossed by
+// no sheet, through shared edges (Algorithm 3), joined where their vertices are linked by mesh
+// edges no sheet cuts, plus the regions of >= 4 vertices holding no uncut tet (a layer one tet
+// thick between a boundary sheet and its surface). Zones with tets come first, by smallest tet.
+// Cost: O(#T + #E + total sheet size).
 DualStructure build_dual_structure(const TetMesh& mesh, const GeometryModel& geometry, const SingularityGraph& singularities,
                                    const std::vector<SheetRef>& sheets);
 

@@ -1,6 +1,7 @@
 #include "dualblock/dual/validity.h"
 
 #include <algorithm>
+#include <map>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -20,25 +21,6 @@ std::string list_text(const std::vector<T>& ids) {
   return out;
 }
 
-// A point on the sheet piece in tet t: the mean of its cut points on t's edges.
-bool piece_point(const TetMesh& mesh, const DualSheet& sheet, TetId t, std::uint32_t piece, Vec3& out) {
-  Vec3 sum{0, 0, 0};
-  int n = 0;
-  for (int e = 0; e < 6; ++e) {
-    const EdgeId edge = mesh.tet_edge(t, e);
-    auto it = std::lower_bound(sheet.cuts.begin(), sheet.cuts.end(), std::make_pair(edge.value, piece),
-                               [](const EdgeCut& c, const std::pair<std::uint32_t, std::uint32_t>& key) {
-                                 return std::make_pair(c.edge.value, c.piece) < key;
-                               });
-    if (it != sheet.cuts.end() && it->edge == edge && it->piece == piece) {
-      sum = sum + it->point;
-      ++n;
-    }
-  }
-  if (n == 0) return false;
-  out = (1.0 / n) * sum;
-  return true;
-}
 
 }  // namespace
 
@@ -151,14 +133,13 @@ ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry
     bool side[2] = {false, false};
     Vec3 at{0, 0, 0};
     bool have_at = false;
-    for (const SheetTetPiece& piece : ref.sheet->pieces) {
-      Vec3 p;
-      if (!piece_point(mesh, *ref.sheet, piece.tet, piece.piece, p)) continue;
-      if (!have_at) at = p, have_at = true;
-      for (int f = 0; f < 4; ++f) {
-        const TetId u = mesh.tet_neighbour(piece.tet, f);
-        if (!u.valid() || dual.tet_zone[u.index()] == UINT32_MAX) continue;
-        side[dot(mesh.tet_centroid(u) - p, piece.normal) > 0 ? 1 : 0] = true;
+    // The two ends of every edge it cuts lie on its two sides; a side whose ends all lie in no zone
+    // is boxed in.
+    for (const EdgeCut& c : ref.sheet->cuts) {
+      if (!have_at) at = c.point, have_at = true;
+      for (VertexId v : mesh.edge_vertices(c.edge)) {
+        if (dual.vertex_zone[v.index()] == UINT32_MAX) continue;
+        side[dot(mesh.point(v) - c.point, c.normal) > 0 ? 1 : 0] = true;
       }
       if (side[0] && side[1]) break;
     }
@@ -167,8 +148,35 @@ ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry
     v.message = !side[0] && !side[1]
                     ? fmt::format("sheet {} bounds no zone on either side", ref.id)
                     : fmt::format("sheet {} bounds no zone on its {} side: it runs against another sheet or the boundary "
-                                  "with no tets between them",
+                                  "with no mesh vertex between them",
                                   ref.id, side[0] ? "positive" : "negative");
+    by_rule[7].push_back(std::move(v));
+  }
+
+  // Two sheets within one edge of each other: they cut the same edges, so no vertex lies between
+  // them and the zone they should bound has no place in the mesh. Crossing sheets share only the
+  // few edges along their crossing line.
+  std::map<std::uint32_t, std::vector<std::uint32_t>> sheets_of_edge;
+  for (const SheetRef& ref : sheets)
+    for (const EdgeCut& c : ref.sheet->cuts) {
+      auto& list = sheets_of_edge[c.edge.value];
+      if (list.empty() || list.back() != ref.id) list.push_back(ref.id);
+    }
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::size_t> shared;
+  for (const auto& [edge, ids] : sheets_of_edge)
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      for (std::size_t j = i + 1; j < ids.size(); ++j) ++shared[{std::min(ids[i], ids[j]), std::max(ids[i], ids[j])}];
+  std::map<std::uint32_t, const SheetRef*> by_id;
+  for (const SheetRef& ref : sheets) by_id[ref.id] = &ref;
+  for (const auto& [pair, count] : shared) {
+    const DualSheet& a = *by_id.at(pair.first)->sheet;
+    const DualSheet& b = *by_id.at(pair.second)->sheet;
+    const std::size_t smaller = std::min(a.cuts.size(), b.cuts.size());
+    if (2 * count < smaller) continue;
+    Violation v{7, "", {}, {{"sheet", pair.first}, {"sheet", pair.second}}, a.cuts.front().point};
+    v.message = fmt::format("sheets {} and {} run within one mesh edge of each other ({} of the {} edges the smaller "
+                            "cuts are cut by both): no mesh vertex lies between them; remove one or move it",
+                            pair.first, pair.second, count, smaller);
     by_rule[7].push_back(std::move(v));
   }
 

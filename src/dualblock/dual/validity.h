@@ -18,7 +18,8 @@ struct EntityRef {
 };
 
 struct Violation {
-  int rule = 0;  // 1..5; 6: a zone touching no sheet; 7: a sheet bounding no zone on one side
+  int rule = 0;  // 1..5; 6: a zone touching no sheet; 7: a sheet bounding no zone on one side, or two sheets
+                 // with no mesh vertex between them
   std::string message;
   std::vector<std::uint32_t> zones;
   std::vector<EntityRef> entities;

@@ -151,4 +151,51 @@ Status write_sheets_vtk(const std::filesystem::path& path, const std::vector<She
   return write_file_atomically(path, out);
 }
 
+Status write_zones_vtk(const std::filesystem::path& path, const TetMesh& mesh, const DualStructure& dual) {
+  const std::size_t nt = mesh.num_tets();
+  if (dual.tet_zone.size() != nt)
+    return internal_error(fmt::format("{}: the dual structure has {} tets, the mesh {}", path.string(),
+                                      dual.tet_zone.size(), nt));
+  std::string out;
+  out.reserve(mesh.num_vertices() * 60 + nt * 60);
+  append_header(out, "dualblock dual zones");
+  append_points(out, mesh.points());
+  out += fmt::format("CELLS {} {}\n", nt, 5 * nt);
+  for (std::uint32_t t = 0; t < nt; ++t) {
+    const auto v = mesh.tet_vertices(TetId(t));
+    out += fmt::format("4 {} {} {} {}\n", v[0].value, v[1].value, v[2].value, v[3].value);
+  }
+  out += fmt::format("CELL_TYPES {}\n", nt);
+  for (std::size_t t = 0; t < nt; ++t) out += "10\n";
+  out += fmt::format("CELL_DATA {}\nSCALARS zone int 1\nLOOKUP_TABLE default\n", nt);
+  for (std::size_t t = 0; t < nt; ++t)
+    out += fmt::format("{}\n", dual.tet_zone[t] == UINT32_MAX ? -1 : static_cast<long>(dual.tet_zone[t]));
+  out += "SCALARS sheet_pieces int 1\nLOOKUP_TABLE default\n";
+  for (std::uint32_t t = 0; t < nt; ++t) out += fmt::format("{}\n", dual.pieces_in(TetId(t)));
+  return write_file_atomically(path, out);
+}
+
+Status write_blocks_vtk(const std::filesystem::path& path, const BlockStructure& blocks) {
+  std::vector<Vec3> points;
+  points.reserve(blocks.nodes.size());
+  for (const PrimalNode& n : blocks.nodes) points.push_back(n.position);
+  std::string out;
+  append_header(out, "dualblock blocks");
+  append_points(out, points);
+  const std::size_t nb = blocks.blocks.size();
+  out += fmt::format("CELLS {} {}\n", nb, 9 * nb);
+  for (const Block& b : blocks.blocks)
+    out += fmt::format("8 {} {} {} {} {} {} {} {}\n", b.nodes[0], b.nodes[1], b.nodes[2], b.nodes[3], b.nodes[4],
+                       b.nodes[5], b.nodes[6], b.nodes[7]);
+  out += fmt::format("CELL_TYPES {}\n", nb);
+  for (std::size_t b = 0; b < nb; ++b) out += "12\n";
+  out += fmt::format("CELL_DATA {}\nSCALARS block int 1\nLOOKUP_TABLE default\n", nb);
+  for (std::size_t b = 0; b < nb; ++b) out += fmt::format("{}\n", b);
+  out += "SCALARS dual_node int 1\nLOOKUP_TABLE default\n";
+  for (const Block& b : blocks.blocks) out += fmt::format("{}\n", b.dual_node);
+  out += "SCALARS min_corner_jacobian double 1\nLOOKUP_TABLE default\n";
+  for (const Block& b : blocks.blocks) out += fmt::format("{}\n", b.min_corner_jacobian);
+  return write_file_atomically(path, out);
+}
+
 }  // namespace dualblock

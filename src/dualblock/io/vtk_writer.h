@@ -2,7 +2,9 @@
 // Legacy ASCII VTK output, readable by ParaView and by read_vtk.
 #include <filesystem>
 
+#include "dualblock/blocks/block_structure.h"
 #include "dualblock/core/error.h"
+#include "dualblock/dual/dual_structure.h"
 #include "dualblock/frame/frame_field.h"
 #include "dualblock/geometry/geometry_model.h"
 #include "dualblock/mesh/tet_mesh.h"
@@ -29,5 +31,13 @@ struct SheetSurfaceRef {
   const DualSheet* sheet = nullptr;
 };
 Status write_sheets_vtk(const std::filesystem::path& path, const std::vector<SheetSurfaceRef>& sheets);
+
+// The tet mesh coloured by dual zone: cell data `zone` (zone index, -1 for tets in a sheet) and
+// `sheet_pieces` (sheet pieces crossing the tet). Written atomically.
+Status write_zones_vtk(const std::filesystem::path& path, const TetMesh& mesh, const DualStructure& dual);
+
+// The blocks as linear hexahedra on their primal nodes: cell data `block` (index), `dual_node`
+// and `min_corner_jacobian`. Written atomically.
+Status write_blocks_vtk(const std::filesystem::path& path, const BlockStructure& blocks);
 
 }  // namespace dualblock

@@ -141,23 +141,55 @@ TEST(Validity, ZoneCrossedByTwoLinesBreaksRuleFive) {
   EXPECT_EQ(rule5, 1u);
 }
 
-TEST(Validity, SheetAgainstTheBoundaryBoundsNoZoneOnOneSide) {
+TEST(Validity, SheetsWithNoVertexBetweenThemBreakRuleSeven) {
   const Cube cube = make_cube(6);
   Planes planes;
-  // A plane so close to x = 0 that every tet of the first layer is crossed.
+  // Two planes between the vertex layers x = 1/3 and x = 1/2: no vertex between them.
+  planes.sheets.push_back(plane_sheet(cube.mesh, {0.40, 0, 0}, {1, 0, 0}));
+  planes.sheets.push_back(plane_sheet(cube.mesh, {0.41, 0, 0}, {1, 0, 0}));
+  planes.sheets.push_back(plane_sheet(cube.mesh, {0, 0.53, 0}, {0, 1, 0}));
+  planes.sheets.push_back(plane_sheet(cube.mesh, {0, 0, 0.51}, {0, 0, 1}));
+  const auto refs = planes.refs();
+  const DualStructure dual = build_dual_structure(cube.mesh, cube.geometry, cube.singularities, refs);
+  EXPECT_EQ(dual.zones.size(), 8u);  // the layer between the two planes has no vertex: no zone
+  const ValidityReport report = check_validity(cube.mesh, cube.geometry, cube.singularities, refs, dual);
+  std::size_t found = 0;
+  for (const Violation& v : report.violations)
+    if (v.rule == 7) {
+      ++found;
+      ASSERT_EQ(v.entities.size(), 2u);
+      EXPECT_EQ(v.entities[0].id, 1u);
+      EXPECT_EQ(v.entities[1].id, 2u);
+      EXPECT_NE(v.message.find("sheets 1 and 2 run within one mesh edge of each other"), std::string::npos) << v.message;
+    }
+  EXPECT_EQ(found, 1u);
+}
+
+TEST(DualStructure, LayerOneTetThickIsAZoneOfVertices) {
+  const Cube cube = make_cube(6);
+  Planes planes;
+  // A plane so close to x = 0 that every tet of the first layer is crossed: the face's vertices
+  // are still a region of the part, split in four by the other two planes.
   planes.sheets.push_back(plane_sheet(cube.mesh, {0.01, 0, 0}, {1, 0, 0}));
   planes.sheets.push_back(plane_sheet(cube.mesh, {0, 0.53, 0}, {0, 1, 0}));
   planes.sheets.push_back(plane_sheet(cube.mesh, {0, 0, 0.51}, {0, 0, 1}));
   const auto refs = planes.refs();
   const DualStructure dual = build_dual_structure(cube.mesh, cube.geometry, cube.singularities, refs);
+  ASSERT_EQ(dual.zones.size(), 8u);
+  std::size_t tetless = 0;
+  for (const DualZone& zone : dual.zones) {
+    if (!zone.tets.empty()) continue;
+    ++tetless;
+    EXPECT_EQ(zone.bounding_sheets, (std::vector<std::uint32_t>{1, 2, 3}));
+    for (VertexId v : zone.vertices) EXPECT_EQ(cube.mesh.point(v)[0], 0.0);
+  }
+  EXPECT_EQ(tetless, 4u);
+  // The 4 x 4 vertices of the face x = 0 with y, z < 0.5 (y < 0.53, z < 0.51): 3 x 3 + ... per quadrant.
+  std::size_t face_vertices = 0;
+  for (std::uint32_t z = 4; z < 8; ++z) face_vertices += dual.zones[z].vertices.size();
+  EXPECT_EQ(face_vertices, 49u);
   const ValidityReport report = check_validity(cube.mesh, cube.geometry, cube.singularities, refs, dual);
-  bool found = false;
-  for (const Violation& v : report.violations)
-    if (v.rule == 7 && v.entities[0].id == 1) {
-      found = true;
-      EXPECT_NE(v.message.find("negative side"), std::string::npos) << v.message;
-    }
-  EXPECT_TRUE(found);
+  EXPECT_TRUE(report.valid) << (report.violations.empty() ? "" : report.violations.front().message);
 }
 
 }  // namespace

@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
 
 #include "dualblock/session/session.h"
 
@@ -69,6 +72,47 @@ TEST(Journals, LBlockFiveSheetsGiveThreeBlocks) {
   EXPECT_EQ(r.at("blocks").at("nodes"), 16);
   EXPECT_EQ(r.at("blocks").at("conforming"), true);
   EXPECT_GT(r.at("blocks").at("min_corner_jacobian").get<double>(), 0.9);
+}
+
+TEST(Journals, CylinderOGridGivesFiveConformingBlocks) {
+  Session session;
+  const auto path = std::filesystem::path(DUALBLOCK_TEST_DATA_DIR) / ".." / "e2e" / "cylinder_ogrid.jsonl";
+  const JournalRunResult result = run_journal(session, path);
+  ASSERT_TRUE(result.status.ok()) << result.status.error().message;
+  const json r = session.report();
+  EXPECT_EQ(r.at("singularity").at("lines"), 4);
+  EXPECT_EQ(r.at("validity").at("valid"), true);
+  EXPECT_EQ(r.at("validity").at("dual_zones"), 16);
+  EXPECT_EQ(r.at("blocks").at("count"), 5);
+  EXPECT_EQ(r.at("blocks").at("nodes"), 16);
+  EXPECT_EQ(r.at("blocks").at("conforming"), true);
+  EXPECT_GT(r.at("blocks").at("min_corner_jacobian").get<double>(), 0.0);
+  // The tube (sheet 1) meets each axial sheet (2, 3) twice: two dual nodes with the same label,
+  // told apart by the distance rule.
+  const DualStructure& dual = session.check()->dual;
+  ASSERT_EQ(dual.nodes.size(), 5u);
+  std::map<std::array<std::uint32_t, 3>, int> meetings;
+  for (const DualNode& node : dual.nodes) ++meetings[{node.label[0].sheet, node.label[1].sheet, node.label[2].sheet}];
+  EXPECT_EQ(meetings[(std::array<std::uint32_t, 3>{1, 2, 4})], 2);
+  EXPECT_EQ(meetings[(std::array<std::uint32_t, 3>{1, 3, 4})], 2);
+  EXPECT_EQ(meetings[(std::array<std::uint32_t, 3>{2, 3, 4})], 1);
+  // Eight zones inside the tube (each crossed by at most one line), eight between it and the wall.
+  std::size_t inner = 0;
+  for (const DualZone& zone : dual.zones) {
+    EXPECT_LE(zone.lines.size(), 1u);
+    const double r_centre = std::hypot(zone.centre[0], zone.centre[1]);
+    if (r_centre < 8.0) ++inner;
+  }
+  EXPECT_EQ(inner, 8u);
+  // Every block has a distinct set of 8 zones.
+  std::set<std::array<std::uint32_t, 8>> distinct;
+  for (const Block& b : session.blocks()->blocks.blocks) {
+    auto nodes = b.nodes;
+    std::sort(nodes.begin(), nodes.end());
+    EXPECT_EQ(std::unique(nodes.begin(), nodes.end()), nodes.end());
+    distinct.insert(nodes);
+  }
+  EXPECT_EQ(distinct.size(), 5u);
 }
 
 }  // namespace
