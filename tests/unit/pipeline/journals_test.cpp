@@ -115,4 +115,31 @@ TEST(Journals, CylinderOGridGivesFiveConformingBlocks) {
   EXPECT_EQ(distinct.size(), 5u);
 }
 
+TEST(Journals, ZonesCrossedByTwoLinesBreakRuleFive) {
+  const json r = run("cylinder_rule5.jsonl");
+  EXPECT_EQ(r.at("singularity").at("lines"), 4);
+  EXPECT_EQ(r.at("validity").at("valid"), false);
+  const json& violations = r.at("validity").at("violations");
+  ASSERT_EQ(violations.size(), 2u);
+  std::set<std::uint32_t> lines;
+  for (const json& v : violations) {
+    EXPECT_EQ(v.at("rule"), 5);
+    ASSERT_EQ(v.at("zones").size(), 1u);
+    ASSERT_EQ(v.at("entities").size(), 2u);
+    for (const json& e : v.at("entities")) {
+      EXPECT_EQ(e.at("kind"), "singular_line");
+      lines.insert(e.at("id").get<std::uint32_t>());
+      // Both lines named in the message.
+      EXPECT_NE(v.at("message").get<std::string>().find(std::to_string(e.at("id").get<int>())), std::string::npos);
+    }
+    EXPECT_NE(v.at("message").get<std::string>().find("add a sheet between them"), std::string::npos);
+    // The location is inside the part, away from the lateral surface (an in-volume zone).
+    const double x = v.at("at")[0], y = v.at("at")[1], z = v.at("at")[2];
+    EXPECT_LT(std::hypot(x, y), 8.5);
+    EXPECT_GT(z, 1.0);
+    EXPECT_LT(z, 29.0);
+  }
+  EXPECT_EQ(lines, (std::set<std::uint32_t>{0, 1, 2, 3}));  // each line in one of the two zones
+}
+
 }  // namespace
