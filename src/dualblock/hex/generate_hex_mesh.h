@@ -1,0 +1,44 @@
+#pragma once
+// The hex mesh of a BlockStructure: edge discretisation on the geometry, transfinite (Coons)
+// interpolation of block faces and volumes, projection of boundary nodes, optional smoothing.
+#include <cstdint>
+#include <optional>
+
+#include "dualblock/blocks/block_structure.h"
+#include "dualblock/core/error.h"
+#include "dualblock/core/log.h"
+#include "dualblock/geometry/geometry_model.h"
+#include "dualblock/geometry/projection.h"
+#include "dualblock/hex/hex_mesh.h"
+#include "dualblock/mesh/tet_mesh.h"
+
+namespace dualblock {
+
+struct HexMeshOptions {
+  // At most one of them. size: target cell size, count per chord = max(1, round(mean chord edge
+  // length / size)); cells: the same count on every block edge. Neither: size = mean block edge
+  // length (arc length on the geometry) / 4, so about 4 cells per block edge.
+  std::optional<double> size;
+  std::optional<std::uint32_t> cells;
+  bool smooth = true;
+  int smoothing_passes = 5;
+  std::uint64_t max_hexes = 200'000'000;  // refuse (an input error) larger meshes
+};
+
+// Nodes are created once per block corner, block edge sample and block face sample, so blocks
+// sharing a face share its nodes (conforming by construction). Numbering: the used primal nodes in
+// index order, then the interior samples of each block edge (edge order, from edge.nodes[0]), of
+// each block face (face order, row by row in the face's own node order), of each block.
+// Edges on a curve follow the curve, those on a surface follow the surface (midpoint subdivision
+// projected on the entity, then samples equally spaced in arc length and projected); interior
+// edges are straight. Interior nodes of boundary faces are projected on their surface.
+// `mesh` is the tet mesh the projector and geometry belong to (kept for a future size field).
+// Errors: option errors (both size and cells, cells 0, size not positive, negative passes), an
+// empty or non-conforming block structure, a collapsed block or zero-length edge, an edge or face
+// whose entity cannot be projected on, a mesh over max_hexes; each names the block, face or edge.
+// Cost: O(#points) interpolation plus O(#boundary points) projections; smoothing as smooth_hex_mesh.
+Expected<HexMesh> generate_hex_mesh(const TetMesh& mesh, const GeometryModel& geometry,
+                                    const BoundaryProjector& projector, const BlockStructure& blocks,
+                                    const HexMeshOptions& options, const Callbacks& callbacks = {});
+
+}  // namespace dualblock
