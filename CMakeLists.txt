@@ -27,6 +27,7 @@ set_target_properties(gmsh::gmsh PROPERTIES IMPORTED_LOCATION "${GMSH_LIBRARY}"
                                             INTERFACE_INCLUDE_DIRECTORIES "${GMSH_INCLUDE_DIR}")
 
 add_subdirectory(src)
+add_subdirectory(apps/server)
 add_subdirectory(apps/cli)
 
 if(DUALBLOCK_BUILD_TESTS)

@@ -19,6 +19,7 @@
 #include "dualblock/session/demo_model.h"
 #include "dualblock/session/report.h"
 #include "dualblock/session/session.h"
+#include "server.h"
 
 namespace fs = std::filesystem;
 using namespace dualblock;
@@ -274,6 +275,16 @@ int main(int argc, char** argv) {
   demo->add_option("--out", demo_out, "Output folder")->capture_default_str();
   demo->add_flag("--json", common.json, "Print the report as JSON");
 
+  // serve: the browser UI over one session (apps/server).
+  dualblock::server::ServerOptions serve_options;
+  std::string serve_open;
+  auto* serve = app.add_subcommand("serve", "Serve the interactive browser UI over one session");
+  serve->add_option("MODEL_OR_JOURNAL", serve_open, "A model (loaded, then its frame field) or a journal (.jsonl) to run first");
+  serve->add_option("--port", serve_options.port, "TCP port (0: any free port)")->capture_default_str()->check(CLI::Range(0, 65535));
+  serve->add_option("--host", serve_options.host, "Address to bind (loopback by default)")->capture_default_str();
+  serve->add_option("--dir", serve_options.work_dir, "Working folder: loads and exports stay inside it (default: the current folder)");
+  serve->add_option("--web", serve_options.web_dir, "Folder of the built UI (default: found in the build tree)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -290,6 +301,11 @@ int main(int argc, char** argv) {
     }
     if (*run) return run_journal_command(journal, out_dir, common);
     if (*demo) return run_demo(demo_out, common);
+    if (*serve) {
+      if (!serve_open.empty()) serve_options.open = serve_open;
+      serve_options.session.callbacks = make_callbacks(common.quiet);
+      return dualblock::server::run_server(serve_options);
+    }
   } catch (const std::exception& e) {
     return report_error(internal_error(std::string("unexpected failure: ") + e.what()));
   } catch (...) {

@@ -1,0 +1,542 @@
+#include "api.h"
+
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "buffers.h"
+#include "dualblock/frame/frame_math.h"
+#include "dualblock/session/demo_model.h"
+#include "dualblock/session/journal.h"
+
+namespace dualblock::server {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+ApiResponse error_response(int status, const std::string& message) {
+  ApiResponse r;
+  r.status = status;
+  r.body = json{{"error", message}}.dump();
+  return r;
+}
+
+ApiResponse json_response(const json& body, int status = 200) {
+  ApiResponse r;
+  r.status = status;
+  r.body = body.dump();
+  return r;
+}
+
+ApiResponse binary_response(std::string bytes) {
+  ApiResponse r;
+  r.content_type = "application/octet-stream";
+  r.body = std::move(bytes);
+  return r;
+}
+
+int status_for(const Error& error) { return error.kind == ErrorKind::internal ? 500 : 400; }
+
+std::optional<Vec3> vec3_field(const json& body, const char* name) {
+  if (!body.contains(name)) return std::nullopt;
+  const json& v = body[name];
+  if (!v.is_array() || v.size() != 3) return std::nullopt;
+  Vec3 out;
+  for (int i = 0; i < 3; ++i) {
+    if (!v[i].is_number()) return std::nullopt;
+    out[i] = v[i].get<double>();
+    if (!std::isfinite(out[i])) return std::nullopt;
+  }
+  return out;
+}
+
+// The Session's hex stage, once it has one (the accessor lands later): detected, not required.
+template <class S>
+const HexMesh* hex_mesh_of(const S& s) {
+  if constexpr (requires { s.hex()->mesh; }) {
+    return s.hex() ? &s.hex()->mesh : nullptr;
+  } else if constexpr (requires { s.hex()->hexes; }) {
+    return s.hex();
+  } else {
+    return nullptr;
+  }
+}
+template <class S>
+std::vector<double> hex_jacobians_of(const S& s, const HexMesh& mesh) {
+  if constexpr (requires { s.hex()->quality.scaled_jacobian; }) {
+    if (s.hex() && s.hex()->quality.scaled_jacobian.size() == mesh.hexes.size()) return s.hex()->quality.scaled_jacobian;
+  }
+  return hex_scaled_jacobians(mesh);
+}
+
+}  // namespace
+
+// Display buffers, built on demand and kept while the stage they show is current.
+struct Api::Caches {
+  // Cleared after every command: a stage cannot change between two commands.
+  std::optional<std::string> boundary, lines, zones, blocks, hex;
+  // The locator keeps its model alive, so the key cannot be reused by another model.
+  std::shared_ptr<const Model> locator_of;
+  std::unique_ptr<TetLocator> locator;
+  void clear_display() { boundary.reset(), lines.reset(), zones.reset(), blocks.reset(), hex.reset(); }
+};
+
+Api::Api(ApiOptions options) : options_(std::move(options)), caches_(std::make_unique<Caches>()) {
+  work_dir_ = options_.work_dir.empty() ? fs::current_path() : options_.work_dir;
+  std::error_code ec;
+  work_dir_ = fs::weakly_canonical(fs::absolute(work_dir_), ec);
+  SessionOptions session_options = options_.session;
+  const Callbacks outer = session_options.callbacks;
+  session_options.callbacks.progress = [this, outer](const std::string& step, double fraction) {
+    {
+      std::lock_guard lock(progress_mutex_);
+      progress_.step = step;
+      progress_.fraction = fraction;
+    }
+    if (outer.progress) outer.progress(step, fraction);
+  };
+  session_options.callbacks.log = [this, outer](LogLevel level, const std::string& text) {
+    if (level == LogLevel::warning) {
+      std::lock_guard lock(progress_mutex_);
+      messages_.push_back(text);
+      if (messages_.size() > 50) messages_.erase(messages_.begin());
+    }
+    if (outer.log) outer.log(level, text);
+  };
+  session_ = std::make_unique<Session>(std::move(session_options));
+}
+
+Api::~Api() = default;
+
+ApiResponse Api::handle(const ApiRequest& request) {
+  try {
+    if (request.body.size() > options_.max_body_bytes)
+      return error_response(413, fmt::format("request body of {} bytes is over the limit of {} bytes", request.body.size(),
+                                             options_.max_body_bytes));
+    return route(request);
+  } catch (const std::exception& e) {
+    return error_response(500, std::string("unexpected failure: ") + e.what());
+  } catch (...) {
+    return error_response(500, "unexpected failure");
+  }
+}
+
+ApiResponse Api::busy_response() {
+  std::lock_guard lock(progress_mutex_);
+  ApiResponse r = error_response(
+      409, progress_.command.empty()
+               ? std::string("busy: another request is using the session; try again")
+               : fmt::format("busy: '{}' is running ({}); one command at a time", progress_.command,
+                             progress_.fraction < 0 ? progress_.step : fmt::format("{} {:.0f}%", progress_.step, 100 * progress_.fraction)));
+  r.body = json{{"error", json::parse(r.body)["error"]}, {"busy", true}}.dump();
+  return r;
+}
+
+Expected<std::string> Api::confine(const std::string& path) const {
+  if (path.empty()) return input_error("the path is empty");
+  if (path.find('\0') != std::string::npos) return input_error("the path holds a NUL character");
+  fs::path p = path;
+  const fs::path full = (p.is_absolute() ? p : work_dir_ / p).lexically_normal();
+  std::error_code ec;
+  // Resolve symbolic links of what exists, so that a link cannot lead outside.
+  const fs::path resolved = fs::weakly_canonical(full, ec);
+  const fs::path rel = (ec ? full : resolved).lexically_relative(work_dir_);
+  if (rel.empty() || *rel.begin() == ".." || rel.is_absolute())
+    return input_error(fmt::format("'{}' is outside the working folder {}", path, work_dir_.string()));
+  return rel.generic_string();
+}
+
+Status Api::execute_locked(const json& command) { return session_->execute(command, work_dir_); }
+
+ApiResponse Api::run_command(json command) {
+  if (!command.is_object() || !command.contains("cmd") || !command["cmd"].is_string())
+    return error_response(400, "a command is a JSON object with a string field 'cmd'");
+  const std::string cmd = command["cmd"];
+  if ((cmd == "load" || cmd == "export") && command.contains("path") && command["path"].is_string()) {
+    auto rel = confine(command["path"].get<std::string>());
+    if (!rel) return error_response(403, fmt::format("'{}': {}", cmd, rel.error().message));
+    command["path"] = *rel;
+  }
+  if (running_) return busy_response();
+  std::unique_lock lock(session_mutex_, std::defer_lock);
+  if (!lock.try_lock_for(options_.lock_wait)) return busy_response();
+  running_ = true;
+  {
+    std::lock_guard plock(progress_mutex_);
+    progress_ = {cmd, "", -1, std::chrono::steady_clock::now()};
+  }
+  const auto start = std::chrono::steady_clock::now();
+  Status ok = execute_locked(command);
+  caches_->clear_display();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (cmd == "sheet" || cmd == "boundary_sheet" || cmd == "load" || cmd == "frame" || cmd == "undo" || cmd == "redo")
+    preview_.reset();
+  json state = state_locked();
+  running_ = false;
+  {
+    std::lock_guard plock(progress_mutex_);
+    progress_.command.clear();
+  }
+  if (!ok) {
+    json body = {{"error", ok.error().message}, {"command", command}, {"state", state}};
+    return json_response(body, status_for(ok.error()));
+  }
+  return json_response({{"ok", true}, {"command", command}, {"seconds", seconds}, {"state", state}});
+}
+
+json Api::state_locked() {
+  const Session& s = *session_;
+  json report = s.report();
+  json state = {{"model", s.model() != nullptr},
+                {"frames", s.frames() != nullptr},
+                {"check", s.check() != nullptr},
+                {"blocks", s.blocks() != nullptr},
+                {"hex", hex_mesh_of(s) != nullptr},
+                {"can_undo", s.can_undo()},
+                {"can_redo", s.can_redo()},
+                {"journal_length", s.journal().size()},
+                {"preview", preview_.has_value()},
+                {"work_dir", work_dir_.string()},
+                {"report", report}};
+  std::lock_guard plock(progress_mutex_);
+  state["messages"] = messages_;
+  return state;
+}
+
+ApiResponse Api::state_json() {
+  if (running_) return busy_response();
+  std::unique_lock lock(session_mutex_, std::defer_lock);
+  if (!lock.try_lock_for(options_.lock_wait)) return busy_response();
+  return json_response(state_locked());
+}
+
+ApiResponse Api::progress_json() {
+  std::lock_guard lock(progress_mutex_);
+  const bool busy = running_ && !progress_.command.empty();
+  json body = {{"busy", busy}};
+  if (busy) {
+    body["command"] = progress_.command;
+    body["step"] = progress_.step;
+    body["fraction"] = progress_.fraction;
+    body["elapsed_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - progress_.started).count();
+  }
+  return json_response(body);
+}
+
+ApiResponse Api::journal_text(bool absolute) {
+  if (running_) return busy_response();
+  std::unique_lock lock(session_mutex_, std::defer_lock);
+  if (!lock.try_lock_for(options_.lock_wait)) return busy_response();
+  std::string text = fmt::format("# dualblock journal from `dualblock serve`; paths relative to {}\n",
+                                 absolute ? std::string("nothing (absolute)") : work_dir_.string());
+  for (json command : session_->journal()) {
+    if (absolute && command.contains("path") && command["path"].is_string()) {
+      const fs::path p = command["path"].get<std::string>();
+      if (p.is_relative()) command["path"] = (work_dir_ / p).lexically_normal().string();
+    }
+    text += command.dump() + "\n";
+  }
+  ApiResponse r;
+  r.content_type = "application/x-ndjson";
+  r.body = std::move(text);
+  r.headers.push_back({"Content-Disposition", "attachment; filename=\"session.jsonl\""});
+  return r;
+}
+
+ApiResponse Api::pick(const json& body) {
+  const auto at = vec3_field(body, "at");
+  if (!at) return error_response(400, "'pick': 'at' must be three finite numbers");
+  const Model* model = session_->model();
+  if (!model) return error_response(409, "'pick': no model is loaded");
+  if (caches_->locator_of.get() != model) {
+    caches_->locator_of = session_->state().model;
+    caches_->locator = std::make_unique<TetLocator>(model->mesh);
+  }
+  const TetLocator& locator = *caches_->locator;
+  const TetMesh& mesh = model->mesh;
+  const bool was_inside = locator.inside(*at);
+  TetId tet = locator.locate(*at);
+  Vec3 point = *at;
+  if (!was_inside) {
+    // A click on the boundary lands on or just outside a face: step towards the nearest tet's centre.
+    const Vec3 c = mesh.tet_centroid(tet);
+    for (double s : {0.001, 0.01, 0.05, 0.2, 1.0}) {
+      point = *at + s * (c - *at);
+      if (locator.inside(point)) break;
+    }
+    tet = locator.locate(point);
+  }
+  const auto v = mesh.tet_vertices(tet);
+  std::array<Vec3, 4> x;
+  for (int i = 0; i < 4; ++i) x[i] = mesh.point(v[i]);
+  json result = {{"tet", tet.index()}, {"at", point}, {"inside", was_inside}, {"centroid", mesh.tet_centroid(tet)}};
+  result["tet_vertices"] = x;
+  double edge = 0;
+  for (const auto& e : kLocalEdgeVertices) edge += norm(x[e[1]] - x[e[0]]) / 6;
+  result["edge_length"] = edge;
+  const FrameStage* frames = session_->frames();
+  if (frames) {
+    std::array<double, 4> w;
+    const double vol = signed_tet_volume(x[0], x[1], x[2], x[3]);
+    double sum = 0;
+    for (int i = 0; i < 4; ++i) {
+      auto y = x;
+      y[i] = point;
+      w[i] = std::max(0.0, signed_tet_volume(y[0], y[1], y[2], y[3]) / vol);
+      sum += w[i];
+    }
+    for (double& wi : w) wi = sum > 0 ? wi / sum : 0.25;
+    std::array<Eigen::Quaterniond, 4> q;
+    for (int i = 0; i < 4; ++i) q[i] = frames->field.rotations[v[i].index()];
+    const Eigen::Matrix3d m = interpolate_frames(q, w).toRotationMatrix();
+    json axes = json::array();
+    for (int k = 0; k < 3; ++k) axes.push_back({m(0, k), m(1, k), m(2, k)});
+    result["axes"] = axes;
+    const auto cls = frames->singularities.tet_class[tet.index()];
+    result["singular"] = cls != TetSingularity::regular;
+    if (cls != TetSingularity::regular) {
+      const TetId regular = nearest_regular_tet(mesh, frames->singularities, tet);
+      if (regular.valid()) result["nearest_regular"] = {{"tet", regular.index()}, {"at", mesh.tet_centroid(regular)}};
+    }
+  }
+  return json_response(result);
+}
+
+namespace {
+json sheet_summary(const DualSheet& sheet) {
+  json stops = json::array();
+  for (const auto& stop : sheet.stops)
+    stops.push_back({{"reason", to_string(stop.reason)}, {"at", stop.at}, {"message", stop.message}, {"tets", stop.tets}});
+  return {{"kind", sheet.kind == SheetKind::boundary ? "boundary" : "field"},
+          {"status", sheet.status == SheetStatus::closed ? "closed" : "stopped"},
+          {"tets", sheet.tets().size()},
+          {"triangles", sheet.surface_triangles.size()},
+          {"stops", stops},
+          {"self_intersections", sheet.self_intersections},
+          {"time_ms", 1000 * sheet.seconds}};
+}
+}  // namespace
+
+ApiResponse Api::preview(const json& body) {
+  if (!body.is_object() || !body.contains("cmd") || !body["cmd"].is_string())
+    return error_response(400, "'preview': give a 'sheet' or 'boundary_sheet' command");
+  const std::string cmd = body["cmd"];
+  if (cmd != "sheet" && cmd != "boundary_sheet")
+    return error_response(400, fmt::format("'preview': '{}' is not a sheet command (sheet, boundary_sheet)", cmd));
+  if (auto ok = validate_command(body); !ok) return error_response(400, ok.error().message);
+  const auto start = std::chrono::steady_clock::now();
+  auto sheet = session_->preview_sheet(body);
+  if (!sheet) return error_response(status_for(sheet.error()), sheet.error().message);
+  const double trace_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  preview_ = Preview{body, *sheet};
+  json summary = sheet_summary(**sheet);
+  summary["command"] = body;
+  summary["trace_ms"] = trace_ms;
+  ApiResponse r = binary_response(sheet_buffer(**sheet, 0, summary));
+  r.headers.push_back({"Server-Timing", fmt::format("trace;dur={:.2f}", trace_ms)});
+  return r;
+}
+
+ApiResponse Api::sheet_surface(std::uint32_t id) {
+  for (const auto& s : session_->sheets())
+    if (s.id == id) return binary_response(sheet_buffer(*s.sheet, id, sheet_summary(*s.sheet)));
+  std::string ids;
+  for (const auto& s : session_->sheets()) ids += (ids.empty() ? "" : ", ") + std::to_string(s.id);
+  return error_response(404, fmt::format("there is no sheet {} (sheets: {})", id, ids.empty() ? "none" : ids));
+}
+
+ApiResponse Api::load_demo(const json& body) {
+  const fs::path path = work_dir_ / kDemoModelName;
+  std::error_code ec;
+  if (fs::exists(path, ec)) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    if (text.str() != kDemoModelGeo)
+      return error_response(409, fmt::format("{} exists in the working folder and is not the demo part; load it by name",
+                                             kDemoModelName));
+  } else {
+    std::ofstream out(path, std::ios::binary);
+    out << kDemoModelGeo;
+    if (!out) return error_response(500, fmt::format("cannot write {}", path.string()));
+  }
+  json command = {{"cmd", "load"}, {"path", kDemoModelName}, {"tets", 30000}};
+  if (body.is_object() && body.contains("tets")) command["tets"] = body["tets"];
+  return run_command(command);
+}
+
+Status Api::open(const fs::path& model_or_journal) {
+  const std::string ext = model_or_journal.extension().string();
+  std::vector<json> commands;
+  const fs::path absolute = fs::absolute(model_or_journal);
+  auto relative = [&](const fs::path& p) {
+    // Inside the working folder: relative, so the downloaded journal replays from there; else absolute.
+    const fs::path rel = fs::weakly_canonical(p).lexically_relative(work_dir_);
+    return (!rel.empty() && *rel.begin() != "..") ? rel.generic_string() : fs::weakly_canonical(p).string();
+  };
+  if (ext == ".jsonl" || ext == ".journal") {
+    auto entries = read_journal(absolute);
+    if (!entries) return entries.error();
+    for (auto& entry : *entries) {
+      json command = entry.command;
+      if (command.contains("path") && command["path"].is_string()) {
+        fs::path p = command["path"].get<std::string>();
+        if (p.is_relative()) p = absolute.parent_path() / p;
+        command["path"] = relative(p);
+      }
+      commands.push_back(command);
+    }
+  } else {
+    commands.push_back({{"cmd", "load"}, {"path", relative(absolute)}});
+    commands.push_back({{"cmd", "frame"}});
+  }
+  std::lock_guard lock(session_mutex_);
+  caches_->clear_display();
+  for (const auto& command : commands)
+    if (auto ok = execute_locked(command); !ok) return ok;
+  return Ok{};
+}
+
+ApiResponse Api::route(const ApiRequest& request) {
+  const std::string& p = request.path;
+  const bool get = request.method == "GET", post = request.method == "POST";
+  if (!get && !post) return error_response(405, "only GET and POST are served");
+  if (p == "/api/progress" && get) return progress_json();
+  if (p == "/api/version" && get) return json_response({{"dualblock", DUALBLOCK_VERSION}});
+
+  json body = json::object();
+  if (post) {
+    // JSON only: a cross-site form cannot send it without a preflight this server never answers.
+    if (request.content_type.rfind("application/json", 0) != 0)
+      return error_response(415, "POST bodies must be JSON (Content-Type: application/json)");
+    if (!request.body.empty()) {
+      body = json::parse(request.body, nullptr, false);
+      if (body.is_discarded()) return error_response(400, "the request body is not valid JSON");
+      if (!body.is_object()) return error_response(400, "the request body must be a JSON object");
+    }
+  }
+
+  // State-changing commands, each through the session (and so into its journal).
+  static const std::map<std::string, std::string> kCommandAliases = {
+      {"/api/load", "load"},     {"/api/frame", "frame"}, {"/api/remove", "remove_sheet"},
+      {"/api/undo", "undo"},     {"/api/redo", "redo"},   {"/api/check", "check"},
+      {"/api/blocks", "blocks"}, {"/api/hex", "hex"},     {"/api/export", "export"}};
+  if (post) {
+    if (p == "/api/command") return run_command(body);
+    if (auto it = kCommandAliases.find(p); it != kCommandAliases.end()) {
+      body["cmd"] = it->second;
+      return run_command(body);
+    }
+    if (p == "/api/load_demo") return load_demo(body);
+    if (p == "/api/accept") {
+      // The previewed command (or the one given): the session traces it again; deterministic.
+      json command = body.contains("cmd") ? body : json();
+      if (command.is_null()) {
+        std::unique_lock lock(session_mutex_, std::defer_lock);
+        if (running_ || !lock.try_lock_for(options_.lock_wait)) return busy_response();
+        if (!preview_) return error_response(409, "'accept': there is no sheet preview to accept");
+        command = preview_->command;
+      }
+      if (command["cmd"] != "sheet" && command["cmd"] != "boundary_sheet")
+        return error_response(400, "'accept': only sheet and boundary_sheet commands are accepted");
+      return run_command(command);
+    }
+  }
+
+  // Everything else reads the session: it waits briefly for a short request, 409 while a command runs.
+  if (running_) return busy_response();
+  std::unique_lock lock(session_mutex_, std::defer_lock);
+  if (!lock.try_lock_for(options_.lock_wait)) return busy_response();
+  const Session& s = *session_;
+  auto need_model = [&]() -> std::optional<ApiResponse> {
+    if (!s.model()) return error_response(409, "no model is loaded");
+    return std::nullopt;
+  };
+
+  if (get && p == "/api/state") return json_response(state_locked());
+  if (get && p == "/api/report") return json_response(s.report());
+  if (get && p == "/api/journal") {
+    lock.unlock();
+    return journal_text(request.query.count("absolute") && request.query.at("absolute") == "1");
+  }
+  if (get && p == "/api/boundary") {
+    if (auto r = need_model()) return *r;
+    if (!caches_->boundary) caches_->boundary = boundary_buffer(*s.model());
+    return binary_response(*caches_->boundary);
+  }
+  if (get && p == "/api/singularities") {
+    if (!s.frames()) return error_response(409, "no frame field (run 'frame' first)");
+    if (!caches_->lines) caches_->lines = singularity_buffer(s.model()->mesh, s.frames()->singularities);
+    return binary_response(*caches_->lines);
+  }
+  if (post && p == "/api/frames") {
+    if (!s.frames()) return error_response(409, "no frame field (run 'frame' first)");
+    const auto at = vec3_field(body, "at");
+    if (!at) return error_response(400, "'frames': 'at' must be three finite numbers");
+    const double radius = body.value("radius", 0.0);
+    const auto max = body.value("max", 2000);
+    if (!(radius > 0) || !std::isfinite(radius)) return error_response(400, "'frames': 'radius' must be a positive number");
+    if (max < 1 || max > 200000) return error_response(400, "'frames': 'max' must be in [1, 200000]");
+    return binary_response(frames_buffer(s.model()->mesh, s.frames()->field, *at, radius, static_cast<std::size_t>(max)));
+  }
+  if (post && p == "/api/pick") return pick(body);
+  if (post && p == "/api/preview") {
+    if (auto r = need_model()) return *r;
+    return preview(body);
+  }
+  if (post && p == "/api/discard") {
+    const bool had = preview_.has_value();
+    preview_.reset();
+    return json_response({{"ok", true}, {"discarded", had}});
+  }
+  if (get && p == "/api/sheets") return json_response(s.model() && s.frames() ? s.report()["sheets"] : json::array());
+  if (get && p.rfind("/api/sheets/", 0) == 0) {
+    const std::string id_text = p.substr(12);
+    std::uint32_t id = 0;
+    if (id_text.empty() || id_text.size() > 9 || id_text.find_first_not_of("0123456789") != std::string::npos)
+      return error_response(400, fmt::format("'{}' is not a sheet id", id_text));
+    id = static_cast<std::uint32_t>(std::stoul(id_text));
+    return sheet_surface(id);
+  }
+  if (get && p == "/api/zones") {
+    if (!s.check()) return error_response(409, "no dual zones yet (run 'check' first)");
+    if (!caches_->zones) caches_->zones = zones_buffer(s.model()->mesh, s.check()->dual, s.report()["validity"]);
+    return binary_response(*caches_->zones);
+  }
+  if (post && p == "/api/section") {
+    if (auto r = need_model()) return *r;
+    const auto origin = vec3_field(body, "origin");
+    const auto normal = vec3_field(body, "normal");
+    if (!origin || !normal || !(norm(*normal) > 0))
+      return error_response(400, "'section': 'origin' and a non-zero 'normal' must be three finite numbers each");
+    return binary_response(section_buffer(s.model()->mesh, *origin, *normal, s.check() ? &s.check()->dual : nullptr));
+  }
+  if (get && p == "/api/blocks") {
+    if (!s.blocks()) return error_response(409, "no blocks yet (run 'blocks' first)");
+    if (!caches_->blocks) caches_->blocks = blocks_buffer(s.blocks()->blocks, s.report()["blocks"]);
+    return binary_response(*caches_->blocks);
+  }
+  if (get && p == "/api/hex") {
+    const HexMesh* hex = hex_mesh_of(s);
+    if (!hex) return error_response(409, "no hex mesh yet (run 'hex' first)");
+    if (!caches_->hex) {
+      const json report = s.report();
+      caches_->hex = hex_buffer(*hex, hex_jacobians_of(s, *hex), report.contains("hex") ? report["hex"] : json::object());
+    }
+    return binary_response(*caches_->hex);
+  }
+  if (p.rfind("/api/", 0) == 0) {
+    static const char* kKnown[] = {"/api/state", "/api/report", "/api/journal", "/api/boundary", "/api/singularities",
+                                   "/api/frames", "/api/pick", "/api/preview", "/api/discard", "/api/sheets",
+                                   "/api/zones", "/api/section", "/api/blocks", "/api/hex", "/api/command",
+                                   "/api/accept", "/api/load_demo", "/api/progress", "/api/version"};
+    for (const char* known : kKnown)
+      if (p == known || kCommandAliases.count(p)) return error_response(405, fmt::format("{} is not served for {}", request.method, p));
+  }
+  return error_response(404, fmt::format("no such endpoint: {} {}", request.method, p));
+}
+
+}  // namespace dualblock::server
