@@ -12,6 +12,9 @@ add_executable(bench_sheets sheet_bench.cpp)
 target_link_libraries(bench_sheets PRIVATE dualblock_core)
 target_compile_definitions(bench_sheets PRIVATE DUALBLOCK_SHARED_DIR="${DUALBLOCK_SHARED_DIR}")
 
+add_executable(bench_export export_bench.cpp)
+target_link_libraries(bench_export PRIVATE dualblock_core)
+
 add_executable(bench_hex hex_mesh_bench.cpp)
 target_link_libraries(bench_hex PRIVATE dualblock_core)
 target_compile_definitions(bench_hex PRIVATE DUALBLOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -16,3 +16,8 @@ file(READ ${PROJECT_SOURCE_DIR}/data/demo/part.geo DUALBLOCK_DEMO_GEO)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/dualblock/session/demo_model.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/dualblock/session/demo_model.h @ONLY)
 target_compile_definitions(dualblock_core PUBLIC DUALBLOCK_VERSION="${PROJECT_VERSION}")
+# libcgns (HDF5 backend) for the CGNS hex mesh export.
+find_library(CGNS_LIBRARY cgns REQUIRED)
+find_path(CGNS_INCLUDE_DIR cgnslib.h REQUIRED)
+target_include_directories(dualblock_core PRIVATE ${CGNS_INCLUDE_DIR})
+target_link_libraries(dualblock_core PRIVATE ${CGNS_LIBRARY})
