@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+
+#include <tbb/global_control.h>
 
 #include "dualblock/hex/generate_hex_mesh.h"
 #include "dualblock/hex/hex_quality.h"
@@ -132,6 +135,92 @@ TEST(HexMesh, SizeDrivenCountsOnTheEightBlockCube) {
     for (std::uint32_t c : g.cells) EXPECT_EQ(c, 4u);
   EXPECT_EQ(mesh->hexes.size(), 8u * 64u);
   expect_conforming(*mesh, *j.projector, 1e-6);
+}
+
+// The 24 rotations of the cube as permutations of VTK corners: new corner c takes old corner r[c].
+std::vector<std::array<int, 8>> cube_rotations() {
+  auto corner = [](int x, int y, int z) {
+    static constexpr int from_bits[8] = {0, 1, 3, 2, 4, 5, 7, 6};  // index x + 2y + 4z
+    return from_bits[x + 2 * y + 4 * z];
+  };
+  static constexpr int bits[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  std::array<int, 8> rz, rx, id;
+  for (int c = 0; c < 8; ++c) {
+    const int x = bits[c][0], y = bits[c][1], z = bits[c][2];
+    rz[c] = corner(1 - y, x, z);
+    rx[c] = corner(x, 1 - z, y);
+    id[c] = c;
+  }
+  std::vector<std::array<int, 8>> all{id};
+  for (std::size_t i = 0; i < all.size(); ++i)
+    for (const auto& g : {rz, rx}) {
+      std::array<int, 8> next;
+      for (int c = 0; c < 8; ++c) next[c] = all[i][g[c]];
+      if (std::find(all.begin(), all.end(), next) == all.end()) all.push_back(next);
+    }
+  return all;
+}
+
+// Neighbouring blocks listing their corners in any rotated order must give the same mesh: shared
+// faces are matched whatever orientation each block sees them in.
+TEST(HexMesh, BlockCornerOrderDoesNotMatter) {
+  const auto pb = plane_blocks(6, {{{0.33, 0.67}, {0.31, 0.69}, {0.29, 0.71}}});
+  ASSERT_EQ(pb->blocks.blocks.size(), 8u);
+  const auto rotations = cube_rotations();
+  ASSERT_EQ(rotations.size(), 24u);
+  BlockStructure turned = pb->blocks;
+  for (std::size_t b = 0; b < turned.blocks.size(); ++b) {
+    const auto& r = rotations[(7 * b + 3) % 24];
+    const auto old = turned.blocks[b].nodes;
+    for (int c = 0; c < 8; ++c) turned.blocks[b].nodes[c] = old[r[c]];
+    std::array<Vec3, 8> corners;
+    for (int c = 0; c < 8; ++c) corners[c] = turned.nodes[turned.blocks[b].nodes[c]].position;
+    ASSERT_GT(hex_min_scaled_jacobian(corners), 0.5) << "rotation " << (7 * b + 3) % 24 << " is not proper";
+  }
+  HexMeshOptions options;
+  options.cells = 3;
+  options.smooth = false;
+  const auto a = mesh_of(*pb, options);
+  const auto t = generate_hex_mesh(pb->cube.mesh, pb->cube.geometry, *pb->projector, turned, options);
+  ASSERT_TRUE(a.ok() && t.ok());
+  ASSERT_EQ(a->points.size(), t->points.size());
+  EXPECT_EQ(t->points.size(), 7u * 7u * 7u);
+  EXPECT_EQ(t->boundary.size(), a->boundary.size());
+  expect_conforming(*t, *pb->projector, 1e-12);
+  // The same nodes; those of corners, edges and faces even have the same index (they are numbered by
+  // the structure, not by block order), those inside the blocks follow each block's axes.
+  const std::size_t inside = 8 * 2 * 2 * 2;
+  for (std::size_t i = 0; i + inside < a->points.size(); ++i) EXPECT_LT(norm(a->points[i] - t->points[i]), 1e-12) << i;
+  auto rounded = [](std::vector<Vec3> p) {  // sort on a 1e-9 lattice so rounding noise keeps the order
+    for (Vec3& v : p)
+      for (double& x : v) x = std::round(x * 1e9) / 1e9;
+    std::sort(p.begin(), p.end());
+    return p;
+  };
+  const auto sorted_a = rounded(a->points), sorted_t = rounded(t->points);
+  for (std::size_t i = 0; i < sorted_a.size(); ++i) EXPECT_LT(norm(sorted_a[i] - sorted_t[i]), 1e-12) << i;
+  const HexQuality qa = measure_hex_quality(*a, nullptr), qt = measure_hex_quality(*t, nullptr);
+  EXPECT_EQ(qt.inverted, 0u);
+  EXPECT_NEAR(qt.min_scaled_jacobian, qa.min_scaled_jacobian, 1e-12);
+}
+
+TEST(HexMesh, SameMeshForAnyThreadCount) {
+  const JournalBlocks& j = l_block();
+  HexMeshOptions options;
+  options.cells = 5;
+  Expected<HexMesh> one = Error{}, two = Error{};
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    one = mesh_of(j, options);
+  }
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    two = mesh_of(j, options);
+  }
+  ASSERT_TRUE(one.ok() && two.ok());
+  EXPECT_EQ(one->points, two->points);
+  EXPECT_EQ(one->hexes, two->hexes);
+  EXPECT_EQ(one->point_on, two->point_on);
 }
 
 TEST(HexMesh, BadInputIsAnErrorValue) {
