@@ -55,6 +55,7 @@ Status write_hex_msh(const std::filesystem::path& path, const HexMesh& mesh, con
 
   std::size_t nb = mesh.blocks.size();
   for (std::uint32_t b : mesh.hex_block) nb = std::max<std::size_t>(nb, b + 1);
+  if (np > 0) nb = std::max<std::size_t>(nb, 1);  // points without hexes still need a volume to live on
   const Groups hexes_of = group_by(nh, nb, [&](std::size_t h) { return mesh.hex_block[h]; });
 
   // A node lives on the lowest block using it (gmsh wants each node on one entity); unused
@@ -64,7 +65,7 @@ Status write_hex_msh(const std::filesystem::path& path, const HexMesh& mesh, con
     for (std::uint32_t v : mesh.hexes[h]) node_block[v] = std::min(node_block[v], mesh.hex_block[h]);
   for (std::uint32_t& b : node_block)
     if (b == kUnassigned) b = 0;
-  const Groups nodes_of = group_by(np, std::max<std::size_t>(nb, 1), [&](std::size_t v) { return node_block[v]; });
+  const Groups nodes_of = group_by(np, nb, [&](std::size_t v) { return node_block[v]; });
 
   // Surfaces met by the quads, increasing; the unassigned one last.
   std::vector<std::uint32_t> surfaces;

@@ -1,8 +1,10 @@
 #include "dualblock/io/vtu_writer.h"
 
+#include <array>
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <string>
 
@@ -18,32 +20,35 @@ static_assert(std::endian::native == std::endian::little, "the VTU writer assume
 
 namespace {
 
-// Appended arrays: each is a UInt64 byte count then the bytes; `offset` is where the count
-// starts, counted from the byte after the '_' marker.
-class AppendedData {
- public:
-  explicit AppendedData(std::size_t reserve) { bytes_.reserve(reserve); }
-
-  template <class T>
-  std::uint64_t add(std::size_t count, auto&& value_at) {
-    const std::uint64_t offset = bytes_.size();
-    const std::uint64_t size = count * sizeof(T);
-    const std::size_t start = bytes_.size();
-    bytes_.resize(start + sizeof(size) + size);
-    char* out = bytes_.data() + start;
-    std::memcpy(out, &size, sizeof(size));
-    out += sizeof(size);
-    for (std::size_t i = 0; i < count; ++i) {
-      const T v = value_at(i);
-      std::memcpy(out + i * sizeof(T), &v, sizeof(T));
-    }
-    return offset;
-  }
-  const std::string& bytes() const { return bytes_; }
-
- private:
-  std::string bytes_;
+// One appended array: a UInt64 byte count then `bytes` bytes that `fill` writes. Arrays that
+// HexMesh already holds in VTK's layout are copied in one go; the file is one buffer, so each of
+// its pages is touched once (page faults, not formatting, dominate at 1M hexes).
+struct Appended {
+  std::uint64_t bytes = 0;
+  std::function<void(char*)> fill;
+  std::uint64_t offset = 0;  // from the byte after the '_' marker
 };
+
+template <class T>
+Appended copy_of(const T* data, std::size_t count) {
+  return {count * sizeof(T), [data, count](char* out) { std::memcpy(out, data, count * sizeof(T)); }};
+}
+
+template <class T, class ValueAt>
+Appended computed(std::size_t count, ValueAt value_at) {
+  return {count * sizeof(T), [count, value_at](char* out) {
+            for (std::size_t i = 0; i < count; ++i) {
+              const T v = value_at(i);
+              std::memcpy(out + i * sizeof(T), &v, sizeof(T));
+            }
+          }};
+}
+
+std::string data_array(const char* type, const char* name, int components, std::uint64_t offset) {
+  const std::string comps = components > 1 ? fmt::format(" NumberOfComponents=\"{}\"", components) : "";
+  return fmt::format("        <DataArray type=\"{}\" Name=\"{}\"{} format=\"appended\" offset=\"{}\"/>\n", type, name,
+                     comps, offset);
+}
 
 }  // namespace
 
@@ -55,64 +60,61 @@ Status write_hex_vtu(const std::filesystem::path& path, const HexMesh& mesh,
   if (scaled_jacobian && scaled_jacobian->size() != nh)
     return internal_error(fmt::format("{}: {} scaled Jacobian values for {} hexes", path.string(),
                                       scaled_jacobian->size(), nh));
+  // Node and block indices below 2^31 have the same bits as UInt32 and Int32.
   if (np > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
     return input_error(fmt::format("{}: {} points is more than VTU's Int32 connectivity holds", path.string(), np));
+  static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(mesh.hexes[0]) == 8 * sizeof(std::uint32_t));
   const bool with_dim = !mesh.point_on.empty();
 
-  AppendedData data(np * 25 + nh * 54 + 128);
-  std::uint64_t dim_offset = 0, sj_offset = 0;
-  if (with_dim) dim_offset = data.add<std::uint8_t>(np, [&](std::size_t i) { return mesh.point_on[i].dim; });
-  const std::uint64_t block_offset =
-      data.add<std::int32_t>(nh, [&](std::size_t h) { return static_cast<std::int32_t>(mesh.hex_block[h]); });
-  if (scaled_jacobian)
-    sj_offset = data.add<double>(nh, [&](std::size_t h) { return (*scaled_jacobian)[h]; });
-  const std::uint64_t points_offset =
-      data.add<double>(3 * np, [&](std::size_t i) { return mesh.points[i / 3][i % 3]; });
-  const std::uint64_t conn_offset =
-      data.add<std::int32_t>(8 * nh, [&](std::size_t i) { return static_cast<std::int32_t>(mesh.hexes[i / 8][i % 8]); });
-  const std::uint64_t offsets_offset =
-      data.add<std::int64_t>(nh, [&](std::size_t h) { return static_cast<std::int64_t>(8 * (h + 1)); });
-  const std::uint64_t types_offset = data.add<std::uint8_t>(nh, [](std::size_t) { return std::uint8_t{12}; });
+  enum { kDim, kBlock, kQuality, kPoints, kConnectivity, kOffsets, kTypes, kCount };
+  std::array<Appended, kCount> arrays;
+  if (with_dim) arrays[kDim] = computed<std::uint8_t>(np, [&](std::size_t i) { return mesh.point_on[i].dim; });
+  arrays[kBlock] = copy_of(mesh.hex_block.data(), nh);
+  if (scaled_jacobian) arrays[kQuality] = copy_of(scaled_jacobian->data(), nh);
+  arrays[kPoints] = copy_of(mesh.points.data()->data(), 3 * np);
+  arrays[kConnectivity] = copy_of(mesh.hexes.data()->data(), 8 * nh);
+  arrays[kOffsets] = computed<std::int64_t>(nh, [](std::size_t h) { return static_cast<std::int64_t>(8 * (h + 1)); });
+  arrays[kTypes] = computed<std::uint8_t>(nh, [](std::size_t) { return std::uint8_t{12}; });  // VTK_HEXAHEDRON
+  std::uint64_t total = 0;
+  for (Appended& a : arrays) {
+    if (!a.fill) continue;
+    a.offset = total;
+    total += sizeof(std::uint64_t) + a.bytes;
+  }
+
+  std::string header;
+  header += "<?xml version=\"1.0\"?>\n";
+  header += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
+  header += "  <UnstructuredGrid>\n";
+  header += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", np, nh);
+  if (with_dim) {
+    header += "      <PointData Scalars=\"dim\">\n";
+    header += data_array("UInt8", "dim", 1, arrays[kDim].offset);
+    header += "      </PointData>\n";
+  }
+  header += scaled_jacobian ? "      <CellData Scalars=\"scaled_jacobian\">\n" : "      <CellData Scalars=\"block\">\n";
+  header += data_array("Int32", "block", 1, arrays[kBlock].offset);
+  if (scaled_jacobian) header += data_array("Float64", "scaled_jacobian", 1, arrays[kQuality].offset);
+  header += "      </CellData>\n      <Points>\n";
+  header += data_array("Float64", "Points", 3, arrays[kPoints].offset);
+  header += "      </Points>\n      <Cells>\n";
+  header += data_array("Int32", "connectivity", 1, arrays[kConnectivity].offset);
+  header += data_array("Int64", "offsets", 1, arrays[kOffsets].offset);
+  header += data_array("UInt8", "types", 1, arrays[kTypes].offset);
+  header += "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n";
+  header += "  <AppendedData encoding=\"raw\">\n   _";
+  const std::string_view trailer = "\n  </AppendedData>\n</VTKFile>\n";
 
   std::string out;
-  out.reserve(data.bytes().size() + 2048);
-  out += "<?xml version=\"1.0\"?>\n";
-  out += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
-  out += "  <UnstructuredGrid>\n";
-  out += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", np, nh);
-  if (with_dim) {
-    out += "      <PointData Scalars=\"dim\">\n";
-    out += fmt::format("        <DataArray type=\"UInt8\" Name=\"dim\" format=\"appended\" offset=\"{}\"/>\n",
-                       dim_offset);
-    out += "      </PointData>\n";
+  out.resize(header.size() + total + trailer.size());
+  std::memcpy(out.data(), header.data(), header.size());
+  char* const appended = out.data() + header.size();
+  for (const Appended& a : arrays) {
+    if (!a.fill) continue;
+    std::memcpy(appended + a.offset, &a.bytes, sizeof(a.bytes));
+    a.fill(appended + a.offset + sizeof(a.bytes));
   }
-  out += scaled_jacobian ? "      <CellData Scalars=\"scaled_jacobian\">\n" : "      <CellData Scalars=\"block\">\n";
-  out += fmt::format("        <DataArray type=\"Int32\" Name=\"block\" format=\"appended\" offset=\"{}\"/>\n",
-                     block_offset);
-  if (scaled_jacobian)
-    out += fmt::format(
-        "        <DataArray type=\"Float64\" Name=\"scaled_jacobian\" format=\"appended\" offset=\"{}\"/>\n",
-        sj_offset);
-  out += "      </CellData>\n";
-  out += "      <Points>\n";
-  out += fmt::format(
-      "        <DataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\" format=\"appended\" "
-      "offset=\"{}\"/>\n",
-      points_offset);
-  out += "      </Points>\n";
-  out += "      <Cells>\n";
-  out += fmt::format(
-      "        <DataArray type=\"Int32\" Name=\"connectivity\" format=\"appended\" offset=\"{}\"/>\n", conn_offset);
-  out += fmt::format("        <DataArray type=\"Int64\" Name=\"offsets\" format=\"appended\" offset=\"{}\"/>\n",
-                     offsets_offset);
-  out += fmt::format("        <DataArray type=\"UInt8\" Name=\"types\" format=\"appended\" offset=\"{}\"/>\n",
-                     types_offset);
-  out += "      </Cells>\n";
-  out += "    </Piece>\n";
-  out += "  </UnstructuredGrid>\n";
-  out += "  <AppendedData encoding=\"raw\">\n   _";
-  out += data.bytes();
-  out += "\n  </AppendedData>\n</VTKFile>\n";
+  std::memcpy(appended + total, trailer.data(), trailer.size());
   return write_file_atomically(path, out);
 }
 
