@@ -31,7 +31,9 @@ struct Appended {
 
 template <class T>
 Appended copy_of(const T* data, std::size_t count) {
-  return {count * sizeof(T), [data, count](char* out) { std::memcpy(out, data, count * sizeof(T)); }};
+  return {count * sizeof(T), [data, count](char* out) {
+            if (count) std::memcpy(out, data, count * sizeof(T));
+          }};
 }
 
 template <class T, class ValueAt>
@@ -71,8 +73,8 @@ Status write_hex_vtu(const std::filesystem::path& path, const HexMesh& mesh,
   if (with_dim) arrays[kDim] = computed<std::uint8_t>(np, [&](std::size_t i) { return mesh.point_on[i].dim; });
   arrays[kBlock] = copy_of(mesh.hex_block.data(), nh);
   if (scaled_jacobian) arrays[kQuality] = copy_of(scaled_jacobian->data(), nh);
-  arrays[kPoints] = copy_of(mesh.points.data()->data(), 3 * np);
-  arrays[kConnectivity] = copy_of(mesh.hexes.data()->data(), 8 * nh);
+  arrays[kPoints] = copy_of(reinterpret_cast<const double*>(mesh.points.data()), 3 * np);
+  arrays[kConnectivity] = copy_of(reinterpret_cast<const std::uint32_t*>(mesh.hexes.data()), 8 * nh);
   arrays[kOffsets] = computed<std::int64_t>(nh, [](std::size_t h) { return static_cast<std::int64_t>(8 * (h + 1)); });
   arrays[kTypes] = computed<std::uint8_t>(nh, [](std::size_t) { return std::uint8_t{12}; });  // VTK_HEXAHEDRON
   std::uint64_t total = 0;
