@@ -7,6 +7,7 @@
 
 #include "dualblock/hex/generate_hex_mesh.h"
 #include "dualblock/hex/hex_quality.h"
+#include "dualblock/io/export_hex_mesh.h"
 #include "hex_test_util.h"
 
 using namespace dualblock;
@@ -104,6 +105,9 @@ TEST(HexMesh, EightBlockCubeIsConformingWithoutDuplicates) {
   const HexQuality q = measure_hex_quality(*mesh, j.projector.get());
   EXPECT_EQ(q.inverted, 0u);
   EXPECT_GT(q.min_scaled_jacobian, 0.5);
+  // The writers' own consistency check accepts it.
+  const Status check = check_hex_mesh("cube.vtu", *mesh);
+  EXPECT_TRUE(check.ok()) << (check.ok() ? "" : check.error().message);
   EXPECT_LT(q.max_boundary_distance, 1e-6 * diagonal);
 }
 
