@@ -19,4 +19,8 @@ foreach(dir ${STAGE_DIRS})
     gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endforeach()
-
+# The server's API tests also link the server; the browser tests run under node.
+if(TARGET test_server)
+  target_link_libraries(test_server PRIVATE dualblock_server)
+endif()
+add_subdirectory(e2e/browser)

@@ -5,7 +5,7 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_library(dualblock_server STATIC api.cpp buffers.cpp server.cpp)
 target_include_directories(dualblock_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dualblock_server PUBLIC dualblock_core PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+target_link_libraries(dualblock_server PUBLIC dualblock_core PkgConfig::HTTPLIB PRIVATE Threads::Threads)
 target_compile_options(dualblock_server PRIVATE -Wall -Wextra)
 
 # The browser UI: vite builds web/ into the build tree when its sources change (node_modules come
