@@ -247,8 +247,10 @@ function updateClip() {
   const t = Number($('clip-offset').value);
   const lo = model.min.getComponent(axis), hi = model.max.getComponent(axis);
   const v = lo + t * (hi - lo);
-  const n = new THREE.Vector3().setComponent(axis, clipFlip ? -1 : 1);
-  clipPlane.set(n, clipFlip ? v : -v);  // keeps the side where n . p + constant >= 0
+  // Keeps the side where n . p + constant >= 0: by default the part below the plane, which the
+  // default view (from above) then shows cut open.
+  const n = new THREE.Vector3().setComponent(axis, clipFlip ? 1 : -1);
+  clipPlane.set(n, clipFlip ? -v : v);
   clipOn = $('clip').checked;
   for (const m of clippedMaterials) { m.clippingPlanes = clipping(); m.needsUpdate = true; }
   clearTimeout(sectionTimer);
@@ -270,7 +272,7 @@ async function loadSection() {
     const tri = s.arrays.triangles, zone = s.arrays.zone;
     const c = new THREE.Color();
     for (let t = 0; t < zone.length; ++t) {
-      zoneColour(zone[t], c, 0xd5dbe3);
+      zoneColour(zone[t], c, 0xe6dcc0);  // a cut face: warm grey, unlike the part's
       for (let k = 0; k < 3; ++k) colours.set([c.r, c.g, c.b], 3 * tri[3 * t + k]);
     }
     g.setAttribute('color', new THREE.BufferAttribute(colours, 3));
@@ -456,7 +458,9 @@ function drawPick() {
     for (const sign of [1, -1]) {
       const dir = new THREE.Vector3(...a).multiplyScalar(sign);
       const arrow = new THREE.ArrowHelper(dir, at, length, axisColours[k], length * 0.25, length * 0.12);
-      arrow.traverse((o) => { o.userData.axis = k; if (o.material) { o.material.depthTest = false; o.material.transparent = true; } o.renderOrder = 10; });
+      // Only the cones are clickable: a line's pick threshold is in world units, too coarse here.
+      arrow.cone.userData.axis = k;
+      arrow.traverse((o) => { if (o.material) { o.material.depthTest = false; o.material.transparent = true; } o.renderOrder = 10; });
       if (sign < 0) arrow.traverse((o) => { if (o.material) o.material.opacity = 0.45; });
       pickGroup.add(arrow);
     }
@@ -590,8 +594,13 @@ function buildBlocks() {
   layers.blocks.add(new THREE.LineSegments(eg, new THREE.LineBasicMaterial({ color: 0x1d2330 })));
   requestRender();
 }
+// New blocks (or hexes) sit inside the part: the layers that would hide them are switched off.
+function showOnly(hidden) {
+  for (const name of hidden) { const box = document.querySelector(`[data-layer="${name}"]`); if (box) box.checked = false; }
+}
 async function loadBlocks() {
   blockData = await getBuffer('/api/blocks');
+  showOnly(['boundary', 'zones', 'sheets']);
   const m = blockData.meta;
   $('blocks-info').className = 'info' + (m.conforming ? '' : ' bad');
   $('blocks-info').textContent = `${m.count} blocks, ${m.nodes} nodes, min corner Jacobian ${Number(m.min_corner_jacobian).toFixed(3)}` +
@@ -670,6 +679,7 @@ function drawHistogram(bins) {
 }
 async function loadHex() {
   hexData = await getBuffer('/api/hex');
+  showOnly(['boundary', 'zones', 'sheets', 'blocks']);
   hexBin = null;
   const r = state.report.hex ?? hexData.meta;
   const f = (x) => (x === undefined ? '?' : Number(x).toFixed(3));
@@ -830,9 +840,9 @@ window.addEventListener('keydown', (e) => {
   }
   if (mod && e.key === 'y') { e.preventDefault(); if (state?.can_redo) command('/api/redo', {}, 'redo'); return; }
   if (mod) return;
-  if (['1', '2', '3'].includes(e.key)) chooseAxis(Number(e.key) - 1);
+  if (['1', '2', '3'].includes(e.key)) { e.preventDefault(); chooseAxis(Number(e.key) - 1); }
   else if (e.key === 'b' || e.key === 'B') chooseBoundary();
-  else if (e.key === 'Enter') accept();
+  else if (e.key === 'Enter') { e.preventDefault(); accept(); }  // not also a click on the focused button
   else if (e.key === 'f' || e.key === 'F') fit();
   else if (e.key === 'c' || e.key === 'C') { $('clip').checked = !$('clip').checked; updateClip(); }
   else if (e.key === 'h' || e.key === 'H' || e.key === '?') toggleHelp();

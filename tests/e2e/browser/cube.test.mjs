@@ -1,0 +1,117 @@
+// The cube through the clipping plane: three sheets picked inside, check, blocks (exploded), hex.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { root, startServer, launch, tempDir, decodePng, imageStats, changedPixels } from './harness.mjs';
+
+let server, browser, page, dir, shots;
+const idle = () => page.waitForFunction(() => window.dualblock.ready && !window.dualblock.busy, null, { timeout: 120000 });
+async function viewShot(name) {
+  const file = path.join(shots, `${name}.png`);
+  await page.locator('#view').screenshot({ path: file });
+  const png = decodePng(fs.readFileSync(file));
+  return { file, png, stats: imageStats(png) };
+}
+
+before(async () => {
+  dir = tempDir('ui-cube');
+  shots = path.join(dir, 'screenshots');
+  fs.mkdirSync(shots);
+  fs.copyFileSync(path.join(root, 'tests/data/models/cube.geo'), path.join(dir, 'cube.geo'));
+  server = await startServer(dir);
+  browser = await launch();
+  page = await browser.newPage({ viewport: { width: 1200, height: 800 } });
+  page.on('pageerror', (e) => console.error('page error:', e.message));
+  await page.goto(server.url);
+  await page.waitForFunction(() => window.dualblock?.ready === true, null, { timeout: 30000 });
+});
+
+after(async () => {
+  await browser?.close();
+  server?.stop();
+  console.log(`screenshots in ${shots}`);
+});
+
+test('cube: picks on the clipping plane, check, blocks, exploded view, hex', async (t) => {
+  await page.fill('#demo-tets', '6000');
+  await page.fill('#load-path', 'cube.geo');
+  await page.click('#load');
+  await page.waitForFunction(() => window.dualblock.state?.frames === true, null, { timeout: 120000 });
+  await idle();
+
+  // Clip at z = 0.49 and pick on the section: an interior point.
+  await page.check('#clip');
+  await page.selectOption('#clip-axis', '2');
+  await page.fill('#clip-offset', '0.49');
+  await page.dispatchEvent('#clip-offset', 'input');
+  await page.waitForFunction(() => window.dualblock.stats.frames > 0, null, { timeout: 10000 });
+  await page.waitForTimeout(400);  // the section is fetched after the slider settles
+  const target = [0.47, 0.52, 0.49];
+  const xy = await page.evaluate((p) => window.dualblock.project(p), target);
+  const hit = await page.evaluate(({ x, y }) => window.dualblock.boundaryTriangleAt(x, y)?.kind, xy);
+  assert.equal(hit, 'section', 'the click lands on the clipping plane');
+  const section = await viewShot('1-section');
+  assert.ok(section.stats.variance > 50, JSON.stringify(section.stats));
+
+  for (let axis = 0; axis < 3; ++axis) {
+    await page.mouse.click(xy.x, xy.y);
+    await page.waitForFunction((n) => window.dualblock.picks === n, axis + 1, { timeout: 30000 });
+    const pick = await page.evaluate(() => window.dualblock.pick);
+    assert.ok(Math.abs(pick.at[2] - 0.49) < 1e-3, `on the plane: ${pick.at}`);
+    assert.ok(Math.hypot(pick.at[0] - 0.47, pick.at[1] - 0.52) < 2 * pick.edge_length);
+    // Pick the frame axis closest to x, y, z in turn (the cube's field is axis-aligned).
+    const k = pick.axes.findIndex((a) => Math.abs(a[axis]) > 0.9);
+    assert.ok(k >= 0);
+    await page.click(`button.axis.a${k}`);
+    await page.waitForFunction((n) => window.dualblock.timings.length === n && window.dualblock.preview, axis + 1, { timeout: 30000 });
+    await page.keyboard.press('Enter');
+    await page.waitForFunction((n) => window.dualblock.state.report.sheets?.length === n, axis + 1, { timeout: 30000 });
+    await idle();
+  }
+  assert.equal(await page.locator('#sheet-list li').count(), 3);
+  // Hide one sheet: its checkbox toggles only the view.
+  await page.locator('#sheet-list li input').first().uncheck();
+  await page.locator('#sheet-list li input').first().check();
+
+  await page.uncheck('#clip');
+  await page.dispatchEvent('#clip', 'change');
+  await page.click('#check');
+  await page.waitForFunction(() => window.dualblock.state.check === true, null, { timeout: 60000 });
+  await idle();
+  const validity = await page.evaluate(() => window.dualblock.state.report.validity);
+  assert.equal(validity.valid, true, JSON.stringify(validity.violations));
+  assert.equal(validity.dual_zones, 8);
+  assert.match(await page.textContent('#check-info'), /valid: 8 zones/);
+
+  await page.click('#blocks');
+  await page.waitForFunction(() => window.dualblock.state.blocks === true, null, { timeout: 60000 });
+  await idle();
+  assert.equal(await page.evaluate(() => window.dualblock.state.report.blocks.count), 1);
+  const blocks = await viewShot('2-blocks');
+  await page.fill('#explode', '0.8');
+  await page.dispatchEvent('#explode', 'input');
+  await page.waitForTimeout(200);
+  const exploded = await viewShot('3-exploded');
+  assert.ok(blocks.stats.variance > 50 && exploded.stats.colours > 10);
+
+  // The hex stage, when the session has it.
+  await page.fill('#hex-cells', '3');
+  await page.click('#hex');
+  await idle();
+  const state = await page.evaluate(() => window.dualblock.state);
+  if (!state.hex) {
+    t.diagnostic(`hex not available yet: ${await page.evaluate(() => window.dualblock.lastError)}`);
+    return;
+  }
+  assert.equal(await page.evaluate(() => window.dualblock.state.hex), true);
+  const hex = await viewShot('4-hex');
+  assert.ok(changedPixels(exploded.png, hex.png) > 1000);
+  const bars = page.locator('#histogram .bar');
+  assert.ok((await bars.count()) >= 10);
+  // Click the fullest bar: its hexes are highlighted.
+  const counts = await bars.evaluateAll((els) => els.map((e) => parseFloat(e.style.height)));
+  await bars.nth(counts.indexOf(Math.max(...counts))).click();
+  await page.waitForFunction(() => window.dualblock.highlightedHexes > 0, null, { timeout: 5000 });
+  await viewShot('5-histogram');
+});
