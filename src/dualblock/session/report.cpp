@@ -230,4 +230,21 @@ std::string format_model_report(const nlohmann::json& r) {
   return out;
 }
 
+nlohmann::json hex_report(const HexStage& hex) {
+  const HexQuality& q = hex.quality;
+  nlohmann::json counts = nlohmann::json::array();
+  for (std::uint32_t c : q.histogram) counts.push_back(c);
+  return {{"cells", hex.mesh.hexes.size()},
+          {"nodes", hex.mesh.points.size()},
+          {"blocks", hex.mesh.blocks.size()},
+          {"boundary_quads", hex.mesh.boundary.size()},
+          {"min_scaled_jacobian", q.min_scaled_jacobian},
+          {"mean_scaled_jacobian", q.mean_scaled_jacobian},
+          {"inverted", q.inverted},
+          {"degenerate", q.degenerate},
+          {"histogram", {{"bins", kQualityHistogramBins}, {"lo", -1.0}, {"hi", 1.0}, {"counts", counts}}},
+          {"max_boundary_distance", q.max_boundary_distance},
+          {"smoothed", hex.options.smooth}};
+}
+
 }  // namespace dualblock

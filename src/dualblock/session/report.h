@@ -22,12 +22,16 @@ nlohmann::json frame_report(const FrameStage& stage);
 struct SessionSheet;
 struct CheckStage;
 struct BlockStructure;
+struct HexStage;
 // sheets[]: {id, kind, tets, status, stops: [{reason, at, message}], self_intersections, time_ms}.
 nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets);
 // validity.{valid, dual_zones, dual_nodes, violations: [{rule, message, zones, entities, at}]}.
 nlohmann::json validity_report(const CheckStage& check);
 // blocks.{count, nodes, faces, boundary_faces, edges, min_corner_jacobian, conforming, problems}.
 nlohmann::json blocks_report(const BlockStructure& blocks);
+// hex.{cells,nodes,blocks,boundary_quads,min_scaled_jacobian,mean_scaled_jacobian,inverted,degenerate,
+// histogram{bins,lo,hi,counts},max_boundary_distance}
+nlohmann::json hex_report(const HexStage& hex);
 
 // A short human-readable rendering of model_report's keys.
 std::string format_model_report(const nlohmann::json& report);

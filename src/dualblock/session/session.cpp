@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 
 #include "dualblock/io/atomic_write.h"
+#include "dualblock/io/export_hex_mesh.h"
+#include "dualblock/io/vtk_writer.h"
 #include "dualblock/io/text_scanner.h"
 #include "dualblock/session/journal.h"
 #include "dualblock/session/report.h"
@@ -53,6 +55,8 @@ Status Session::dispatch(const std::string& cmd, const nlohmann::json& command, 
   if (cmd == "remove_sheet") return remove_sheet(command);
   if (cmd == "check") return run_check(command);
   if (cmd == "blocks") return run_blocks();
+  if (cmd == "hex") return run_hex(command);
+  if (cmd == "export") return run_export(command, base_dir);
   return internal_error("command '" + cmd + "' is validated but not implemented");
 }
 
@@ -81,6 +85,7 @@ Status Session::load(const nlohmann::json& command, const std::filesystem::path&
   state_.sheets.clear();
   state_.check.reset();
   state_.blocks.reset();
+  state_.hex.reset();
   return Ok{};
 }
 
@@ -116,6 +121,7 @@ Status Session::frame(const nlohmann::json& command) {
   state_.sheets.clear();
   state_.check.reset();
   state_.blocks.reset();
+  state_.hex.reset();
   return Ok{};
 }
 
@@ -184,6 +190,7 @@ Status Session::add_sheet(const nlohmann::json& command, bool boundary) {
   state_.sheets.push_back({state_.next_sheet_id++, std::make_shared<const DualSheet>(std::move(*sheet))});
   state_.check.reset();
   state_.blocks.reset();
+  state_.hex.reset();
   return Ok{};
 }
 
@@ -198,6 +205,7 @@ Status Session::remove_sheet(const nlohmann::json& command) {
   state_.sheets.erase(it);
   state_.check.reset();
   state_.blocks.reset();
+  state_.hex.reset();
   return Ok{};
 }
 
@@ -219,6 +227,7 @@ Status Session::run_check(const nlohmann::json& command) {
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   state_.check = std::move(stage);
   state_.blocks.reset();
+  state_.hex.reset();
   return Ok{};
 }
 
@@ -240,6 +249,64 @@ Status Session::run_blocks() {
   stage->blocks = std::move(*blocks);
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   state_.blocks = std::move(stage);
+  state_.hex.reset();
+  return Ok{};
+}
+
+Status Session::run_hex(const nlohmann::json& command) {
+  if (!state_.blocks) {
+    if (!state_.frames) return input_error("'hex': no frame field (run 'frame' first)");
+    if (auto ok = run_blocks(); !ok) return ok;
+  }
+  HexMeshOptions options;
+  if (command.contains("size") && command.contains("cells"))
+    return input_error("'hex': give 'size' or 'cells', not both");
+  if (command.contains("size")) options.size = command.at("size").get<double>();
+  if (command.contains("cells")) options.cells = command.at("cells").get<std::uint32_t>();
+  options.smooth = command.value("smooth", true);
+  const auto start = std::chrono::steady_clock::now();
+  auto mesh = generate_hex_mesh(state_.model->mesh, state_.model->geometry, projector(), state_.blocks->blocks, options,
+                                options_.callbacks);
+  if (!mesh) return Error{mesh.error().kind, "'hex': " + mesh.error().message};
+  auto stage = std::make_shared<HexStage>();
+  stage->mesh = std::move(*mesh);
+  stage->quality = measure_hex_quality(stage->mesh, &projector());
+  stage->options = options;
+  stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  state_.hex = std::move(stage);
+  return Ok{};
+}
+
+Status Session::run_export(const nlohmann::json& command, const std::filesystem::path& base_dir) const {
+  std::filesystem::path path = command.at("path").get<std::string>();
+  if (path.is_relative()) path = base_dir / path;
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  // Legacy VTK: what the dual and block stages hold (zones, blocks, sheets).
+  if (ext == ".vtk") {
+    const std::string stem = path.stem().string();
+    if (stem.find("zones") != std::string::npos) {
+      if (!state_.check) return input_error("'export' " + path.string() + ": no dual zones (run 'check' first)");
+      return write_zones_vtk(path, state_.model->mesh, state_.check->dual);
+    }
+    if (stem.find("blocks") != std::string::npos) {
+      if (!state_.blocks) return input_error("'export' " + path.string() + ": no blocks (run 'blocks' first)");
+      return write_blocks_vtk(path, state_.blocks->blocks);
+    }
+    if (stem.find("sheets") != std::string::npos) {
+      std::vector<SheetSurfaceRef> all;
+      for (const auto& s : state_.sheets) all.push_back({s.id, s.sheet.get()});
+      return write_sheets_vtk(path, all);
+    }
+    return input_error("'export' " + path.string() +
+                       ": a .vtk export is named after what it holds: zones, blocks or sheets (e.g. zones.vtk)");
+  }
+  if (!state_.hex) return input_error("'export' " + path.string() + ": no hex mesh (run 'hex' first)");
+  HexMeshExport data;
+  data.mesh = &state_.hex->mesh;
+  data.scaled_jacobian = &state_.hex->quality.scaled_jacobian;
+  data.geometry = &state_.model->geometry;
+  if (auto ok = export_hex_mesh(path, data); !ok) return Error{ok.error().kind, "'export': " + ok.error().message};
   return Ok{};
 }
 
@@ -259,6 +326,10 @@ nlohmann::json Session::report() const {
   if (state_.blocks) {
     r["blocks"] = blocks_report(state_.blocks->blocks);
     r["timings_s"]["blocks"] = state_.blocks->seconds;
+  }
+  if (state_.hex) {
+    r["hex"] = hex_report(*state_.hex);
+    r["timings_s"]["hex"] = state_.hex->seconds;
   }
   return r;
 }

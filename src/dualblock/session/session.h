@@ -16,6 +16,9 @@
 #include "dualblock/dual/dual_structure.h"
 #include "dualblock/dual/validity.h"
 #include "dualblock/geometry/projection.h"
+#include "dualblock/hex/generate_hex_mesh.h"
+#include "dualblock/hex/hex_mesh.h"
+#include "dualblock/hex/hex_quality.h"
 #include "dualblock/sheets/dual_sheet.h"
 #include "dualblock/singularity/singularity_graph.h"
 
@@ -48,6 +51,14 @@ struct BlockStage {
   double seconds = 0;
 };
 
+// The hex mesh of the blocks, its quality and the options it was made with.
+struct HexStage {
+  HexMesh mesh;
+  HexQuality quality;
+  HexMeshOptions options;
+  double seconds = 0;
+};
+
 struct SessionOptions {
   LoadOptions load;     // defaults for "load" (a command's own fields win)
   FrameFieldOptions frame;  // defaults for "frame"
@@ -67,6 +78,7 @@ struct SessionState {
   std::uint32_t next_sheet_id = 1;
   std::shared_ptr<const CheckStage> check;   // downstream of sheets
   std::shared_ptr<const BlockStage> blocks;  // downstream of check
+  std::shared_ptr<const HexStage> hex;       // downstream of blocks
 };
 
 class Session {
@@ -91,6 +103,7 @@ class Session {
   const std::vector<SessionSheet>& sheets() const { return state_.sheets; }
   const CheckStage* check() const { return state_.check.get(); }
   const BlockStage* blocks() const { return state_.blocks.get(); }
+  const HexStage* hex() const { return state_.hex.get(); }
   const SessionState& state() const { return state_; }
   // The report of everything computed so far (keys of docs/journal.md).
   nlohmann::json report() const;
@@ -102,6 +115,8 @@ class Session {
   Status remove_sheet(const nlohmann::json& command);
   Status run_check(const nlohmann::json& command);
   Status run_blocks();
+  Status run_hex(const nlohmann::json& command);
+  Status run_export(const nlohmann::json& command, const std::filesystem::path& base_dir) const;
   Status dispatch(const std::string& cmd, const nlohmann::json& command, const std::filesystem::path& base_dir);
   Status append_to_journal_file(const nlohmann::json& command);
   Expected<DualSheet> trace(const nlohmann::json& command, bool boundary);
