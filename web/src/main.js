@@ -52,11 +52,19 @@ function clipped(material) {
 const stats = { frames: 0 };
 let renderPending = false;
 const afterRender = [];
+// Sheets lie inside the part: it turns translucent while any is shown.
+function updatePartOpacity() {
+  const seeThrough = previewGroup.children.length > 0 || (layerVisible('sheets') && sheetMeshes.size > 0);
+  for (const group of [layers.boundary, layers.zones])
+    for (const mesh of group.children)
+      if (mesh.isMesh) { mesh.material.transparent = seeThrough; mesh.material.opacity = seeThrough ? 0.45 : 1; mesh.material.depthWrite = !seeThrough; }
+}
 function requestRender() {
   if (renderPending) return;
   renderPending = true;
   requestAnimationFrame(() => {
     renderPending = false;
+    updatePartOpacity();
     renderer.render(scene, camera);
     stats.frames++;
     const now = performance.now();
@@ -864,6 +872,9 @@ const app = {
     screenRay(clientX, clientY);
     return surfaceHit();
   },
+  // Benchmarks: the same path as a click (pick, then an axis), without the ray cast.
+  pickAt: (at) => pickAt(at),
+  chooseAxis: (k) => chooseAxis(k),
   triangleVertices(face) {
     if (!model) return null;
     return [0, 1, 2].map((k) => model.triangles[3 * face + k]);
