@@ -18,3 +18,12 @@ target_link_libraries(bench_export PRIVATE dualblock_core)
 add_executable(bench_hex hex_mesh_bench.cpp)
 target_link_libraries(bench_hex PRIVATE dualblock_core)
 target_compile_definitions(bench_hex PRIVATE DUALBLOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Table 21 of the paper on the MAMBO journals (tests/e2e/mambo); its smallest case is a smoke test.
+add_executable(bench_table21 table21.cpp)
+target_link_libraries(bench_table21 PRIVATE dualblock_core)
+target_compile_definitions(bench_table21 PRIVATE DUALBLOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(DUALBLOCK_BUILD_TESTS)
+  add_test(NAME bench_table21_smoke COMMAND bench_table21 --smoke)
+  set_tests_properties(bench_table21_smoke PROPERTIES TIMEOUT 120)
+endif()
