@@ -49,27 +49,46 @@ std::vector<std::uint32_t> intersect(const std::vector<std::uint32_t>& a, const 
   return out;
 }
 
+// On its corner; else projected on the nearest sharp curve it touches; else on the nearest surface
+// it touches; else at its centre. A vertex that is not a corner (a circle's seam end) and a smooth or
+// seam curve are not features: a node is not pinned to them.
 PrimalNode place_node(const GeometryModel& geometry, const BoundaryProjector& projector, const DualZone& zone,
                       std::uint32_t z) {
   PrimalNode node;
   node.zone = z;
   node.position = zone.centre;
   node.on = Classification{3, 0};
-  if (zone.dim == 0 && !zone.entities.empty()) {
-    // Prefer a corner: it is what the zone stands for.
-    const std::uint32_t v = zone.corners.empty() ? zone.entities.front() : zone.corners.front().value;
+  if (!zone.corners.empty()) {
+    const std::uint32_t v = zone.corners.front().value;
     node.position = geometry.vertices[v].position;
     node.on = Classification{0, v};
-  } else if (zone.dim == 1 || zone.dim == 2) {
-    double best = std::numeric_limits<double>::infinity();
-    for (std::uint32_t id : zone.entities) {
-      const ProjectionResult r = zone.dim == 1 ? projector.project_on_curve(CurveId(id), zone.centre)
-                                               : projector.project_on_surface(SurfaceId(id), zone.centre);
-      if (r.distance < best) {
-        best = r.distance;
-        node.position = r.point;
-        node.on = Classification{zone.dim, id};
-      }
+    return node;
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (CurveId c : zone.sharp_curves) {
+    const ProjectionResult r = projector.project_on_curve(c, zone.centre);
+    if (r.distance < best) {
+      best = r.distance;
+      node.position = r.point;
+      node.on = Classification{1, c.value};
+    }
+  }
+  if (std::isfinite(best) || zone.dim == 3) return node;
+  std::vector<std::uint32_t> surfaces;
+  if (zone.dim == 2) surfaces = zone.entities;
+  for (std::uint32_t id : zone.dim < 2 ? zone.entities : std::vector<std::uint32_t>{}) {
+    const auto& curves = zone.dim == 0 ? geometry.vertices[id].curves : std::vector<CurveId>{CurveId(id)};
+    for (CurveId c : curves)
+      for (SurfaceId s : geometry.curves[c.index()].surfaces) surfaces.push_back(s.value);
+  }
+  std::sort(surfaces.begin(), surfaces.end());
+  surfaces.erase(std::unique(surfaces.begin(), surfaces.end()), surfaces.end());
+  for (std::uint32_t id : surfaces) {
+    const ProjectionResult r = projector.project_on_surface(SurfaceId(id), zone.centre);
+    if (r.distance < best) {
+      best = r.distance;
+      node.position = r.point;
+      node.on = Classification{2, id};
     }
   }
   return node;
@@ -124,6 +143,31 @@ std::size_t BlockStructure::used_nodes() const {
 std::size_t BlockStructure::boundary_faces() const {
   return static_cast<std::size_t>(
       std::count_if(faces.begin(), faces.end(), [](const BlockFace& f) { return f.blocks[1] == UINT32_MAX; }));
+}
+
+// The side of `sheet` that `zone` lies on near `at`: from the cut of the sheet nearest `at` on an
+// edge with an end in the zone (that end is on the cut's side exactly: the sheet separates the two
+// ends), measured against `normal`, the sheet's orientation at the dual node. 0 when the sheet cuts
+// no edge of the zone. Cost: O(cuts of the sheet).
+double zone_side(const TetMesh& mesh, const DualSheet& sheet, const DualStructure& dual, std::uint32_t zone,
+                 const Vec3& at, const Vec3& normal) {
+  double best = std::numeric_limits<double>::infinity(), side = 0;
+  for (const EdgeCut& c : sheet.cuts) {
+    const double d = norm(c.point - at);
+    if (d >= best) continue;
+    const auto ends = mesh.edge_vertices(c.edge);
+    for (int e = 0; e < 2; ++e) {
+      const VertexId v = ends[e];
+      if (dual.vertex_zone[v.index()] != zone) continue;
+      // A cut without a normal (a hand-made sheet) is read against the node's plane.
+      const Vec3 n = norm(c.normal) > 0.5 ? (dot(c.normal, normal) >= 0 ? c.normal : -1.0 * c.normal) : normal;
+      // The two ends lie on the two sides: the side is read from the edge (robust to a cut at an end).
+      const double s = dot(mesh.point(v) - mesh.point(ends[1 - e]), n);
+      best = d;
+      side = s > 0 ? 1.0 : -1.0;
+    }
+  }
+  return side;
 }
 
 Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
@@ -185,20 +229,23 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
     const double handedness = dot(cross(plane_normal[0], plane_normal[1]), plane_normal[2]);
     Block block;
     block.dual_node = n;
-    std::array<bool, 8> filled{};
+    std::array<std::uint32_t, 8> filled_by;
+    filled_by.fill(UINT32_MAX);
     for (const Candidate& c : candidates) {
       int octant = 0;
       for (int k = 0; k < 3; ++k) {
-        double side = dot(c.nearest - plane_point[k], plane_normal[k]);
+        double side = zone_side(mesh, *sheet_by_id.at(node.label[k].sheet), dual, c.zone, node.centre, plane_normal[k]);
+        if (side == 0) side = dot(c.nearest - plane_point[k], plane_normal[k]);
         if (k == 2 && handedness < 0) side = -side;
         if (side > 0) octant |= 1 << k;
       }
       const int corner = kOctantCorner[octant];
-      if (filled[corner])
-        return input_error(fmt::format("{}: zones {} and another one lie on the same side of all three sheets; the "
+      if (filled_by[corner] != UINT32_MAX)
+        return input_error(fmt::format("{}: zones {} and {} lie on the same side of all three sheets ({}{}{}); the "
                                        "sheets do not cross cleanly there",
-                                       node_text, c.zone));
-      filled[corner] = true;
+                                       node_text, filled_by[corner], c.zone, octant & 1 ? '+' : '-',
+                                       octant & 2 ? '+' : '-', octant & 4 ? '+' : '-'));
+      filled_by[corner] = c.zone;
       block.nodes[corner] = c.zone;
     }
     std::array<Vec3, 8> corners;

@@ -146,10 +146,29 @@ nlohmann::json validity_report(const CheckStage& check) {
     violations.push_back({{"rule", v.rule}, {"message", v.message}, {"zones", v.zones}, {"entities", entities},
                           {"at", {v.at[0], v.at[1], v.at[2]}}});
   }
+  const char* dims[4] = {"vertex", "curve", "surface", "volume"};
+  json zones = json::array();
+  for (const DualZone& z : check.dual.zones)
+    zones.push_back({{"id", zones.size()},
+                     {"on", dims[std::min<int>(z.dim, 3)]},
+                     {"entities", z.entities},
+                     {"tets", z.tets.size()},
+                     {"vertices", z.vertices.size()},
+                     {"sheets", z.bounding_sheets},
+                     {"lines", z.lines},
+                     {"points", z.points},
+                     {"centre", {z.centre[0], z.centre[1], z.centre[2]}}});
+  json nodes = json::array();
+  for (const DualNode& n : check.dual.nodes)
+    nodes.push_back({{"sheets", {n.label[0].sheet, n.label[1].sheet, n.label[2].sheet}},
+                     {"tets", n.tets.size()},
+                     {"at", {n.centre[0], n.centre[1], n.centre[2]}}});
   return {{"valid", check.validity.valid},
           {"dual_zones", check.dual.zones.size()},
           {"dual_nodes", check.validity.dual_nodes},
-          {"violations", violations}};
+          {"violations", violations},
+          {"zone_list", zones},
+          {"node_list", nodes}};
 }
 
 nlohmann::json blocks_report(const BlockStructure& b) {

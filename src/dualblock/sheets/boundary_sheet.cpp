@@ -108,6 +108,44 @@ bool BoundaryLayer::contains(const TetMesh& mesh, TetId t) const {
 
 }  // namespace sheet_detail
 
+namespace {
+
+// A boundary sheet follows the distance to its surfaces, not the field: around a hole the field's
+// axis stays put while the sheet turns. Its normals are made geometric: each cut's from the outer
+// end of its edge towards the inner (surface) end, each piece's the normal of its cut polygon, both
+// pointing to the surface side, so that sides read from normals agree all around the sheet.
+void orient_by_level_set(const TetMesh& mesh, const sheet_detail::BoundaryLayer& layer, DualSheet& sheet) {
+  for (EdgeCut& c : sheet.cuts) {
+    auto [a, b] = mesh.edge_vertices(c.edge);
+    if (!layer.vertex_in(mesh, a)) std::swap(a, b);  // a: the surface side
+    const Vec3 d = mesh.point(a) - mesh.point(b);
+    const double len = norm(d);
+    if (len > 0) c.normal = (1.0 / len) * d;
+  }
+  for (SheetTetPiece& piece : sheet.pieces) {
+    std::array<Vec3, 4> p{};
+    Vec3 towards_surface{0, 0, 0};
+    int n = 0;
+    for (std::uint8_t k = 0; k < piece.num_cuts && k < 4; ++k) {
+      const EdgeCut& c = sheet.cuts[piece.cuts[k]];
+      p[n++] = c.point;
+      towards_surface = towards_surface + c.normal;
+    }
+    if (n < 3) continue;
+    // The largest normal of the triangles on p[0] (any order of a quad's cuts).
+    Vec3 g = cross(p[1] - p[0], p[2] - p[0]);
+    if (n == 4)
+      for (const Vec3& h : {cross(p[1] - p[0], p[3] - p[0]), cross(p[2] - p[0], p[3] - p[0])})
+        if (norm(h) > norm(g)) g = dot(h, g) >= 0 ? h : -1.0 * h;
+    const double len = norm(g);
+    if (!(len > 0)) continue;
+    g = (1.0 / len) * g;
+    piece.normal = dot(g, towards_surface) >= 0 ? g : -1.0 * g;
+  }
+}
+
+}  // namespace
+
 Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryModel& geometry, const FrameField& field,
                                          const SingularityGraph& singularities, BoundaryFaceId face,
                                          const SheetOptions& options) {
@@ -155,22 +193,44 @@ Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryMode
   // The band (approximate distance, an upper bound of the exact one), then the exact distance in it.
   layer.distance = sheet_detail::distance_to_closure(mesh, layer, 4 * layer.offset);
   sheet_detail::exact_distance_in_band(mesh, geometry, layer, layer.distance);
-  // Stay just short of the nearest vertex of a singular line running along the surface (across the
-  // picked normal; a line ending on the surface does not block): its tets stay wholly outside.
+  // A singular line running along the surface (across the picked normal; a line ending on the
+  // surface does not block) must stay wholly on one side: the sheet passes just short of its
+  // nearest tet vertex, or, when that leaves less than boundary_offset_min_edges, just beyond its
+  // farthest one (the line then runs inside the layer).
   const double reach = 2 * layer.offset;
-  double nearest_line = std::numeric_limits<double>::infinity();
+  double line_near = std::numeric_limits<double>::infinity();
+  std::vector<std::uint32_t> close_lines;
   for (std::uint32_t t = 0; t < mesh.num_tets(); ++t) {
     const std::uint32_t line = singularities.tet_line[t];
     if (line == UINT32_MAX || line >= singularities.lines.size()) continue;
     if (std::abs(dot(singularities.lines[line].direction, normal)) >= std::sqrt(0.5)) continue;
     for (VertexId v : mesh.tet_vertices(TetId(t))) {
       const double d = layer.distance[v.index()];
-      if (std::isfinite(d) && d > 0 && d < reach) nearest_line = std::min(nearest_line, d);
+      if (std::isfinite(d) && d < reach) {
+        line_near = std::min(line_near, d);
+        close_lines.push_back(line);
+      }
     }
   }
-  if (std::isfinite(nearest_line))
-    layer.offset = std::max(options.boundary_offset_min_edges * h,
-                            std::min(layer.offset, options.boundary_line_clearance * nearest_line));
+  if (std::isfinite(line_near)) {
+    const double under = options.boundary_line_clearance * line_near;
+    if (under >= options.boundary_offset_min_edges * h) {
+      layer.offset = std::min(layer.offset, under);
+    } else {
+      std::sort(close_lines.begin(), close_lines.end());
+      close_lines.erase(std::unique(close_lines.begin(), close_lines.end()), close_lines.end());
+      double line_far = 0;
+      for (std::uint32_t t = 0; t < mesh.num_tets(); ++t) {
+        const std::uint32_t line = singularities.tet_line[t];
+        if (line == UINT32_MAX || !std::binary_search(close_lines.begin(), close_lines.end(), line)) continue;
+        for (VertexId v : mesh.tet_vertices(TetId(t))) {
+          const double d = layer.distance[v.index()];
+          if (std::isfinite(d) && d < 4 * layer.offset) line_far = std::max(line_far, d);
+        }
+      }
+      layer.offset = std::max(layer.offset, line_far + options.boundary_offset_min_edges * h);
+    }
+  }
 
   // The face's tet, or (when all its vertices lie on the layer's surfaces, e.g. in a corner) the first
   // regular tet in breadth-first order over face neighbours inside the layer that the sheet crosses.
@@ -207,7 +267,9 @@ Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryMode
   spec.direction = normal;
   spec.kind = SheetKind::boundary;
   spec.layer = &layer;
-  return sheet_detail::run_trace(mesh, field, singularities, options, spec);
+  DualSheet sheet = sheet_detail::run_trace(mesh, field, singularities, options, spec);
+  orient_by_level_set(mesh, layer, sheet);
+  return sheet;
 }
 
 }  // namespace dualblock

@@ -19,7 +19,8 @@ namespace dualblock {
 struct SheetOptions {
   // Boundary sheets lie at this distance from their surfaces, in edge lengths of the picked face,
   // reduced to boundary_line_clearance times the distance of the nearest vertex of a singular line
-  // running along the surface (so its tets stay uncut), but not below boundary_offset_min_edges.
+  // running along the surface (so its tets stay uncut); when that is below boundary_offset_min_edges,
+  // the sheet passes beyond the line's farthest tet vertex by boundary_offset_min_edges instead.
   double boundary_offset_edges = 1.5;
   double boundary_offset_min_edges = 0.5;
   double boundary_line_clearance = 0.9;

@@ -163,7 +163,8 @@ TEST(BoundarySheet, OffsetFollowsTheOptions) {
 
 TEST(BoundarySheet, TiltedFieldStillGivesTheLevelSet) {
   // A field tilted by 20 degrees about x: a traced plane would tilt; the boundary sheet stays the level
-  // set at the offset from z = 0 (its sides are the layer's), and its normals are the field's tilted axis.
+  // set at the offset from z = 0 (its sides are the layer's), and its normals are the level set's,
+  // pointing to the surface, not the field's tilted axis.
   const int n = 6;
   const TetMesh mesh = make_mesh(grid_cube(n));
   const GeometryModel geometry = cube_geometry(mesh);
@@ -180,8 +181,11 @@ TEST(BoundarySheet, TiltedFieldStillGivesTheLevelSet) {
   const double offset = expected_offset(mesh, face);
   for (const EdgeCut& c : s.cuts) EXPECT_NEAR(c.point[2], offset, 1e-9);
   EXPECT_EQ(s.tets(), tets_crossed_by_plane(mesh, 2, offset));
-  const Eigen::Vector3d axis = -q.toRotationMatrix().col(2);
-  for (const SheetTetPiece& p : s.pieces) EXPECT_NEAR(p.normal[0] * axis.x() + p.normal[1] * axis.y() + p.normal[2] * axis.z(), 1.0, 1e-12);
+  for (const SheetTetPiece& p : s.pieces) {
+    EXPECT_NEAR(p.normal[2], -1.0, 1e-9);
+    EXPECT_NEAR(std::hypot(p.normal[0], p.normal[1]), 0.0, 1e-6);
+  }
+  for (const EdgeCut& c : s.cuts) EXPECT_LT(c.normal[2], 0.0);  // from the outer end to the surface end
 }
 
 TEST(BoundarySheet, CornerFaceStartsInTheLayer) {
