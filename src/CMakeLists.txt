@@ -13,6 +13,9 @@ target_link_libraries(dualblock_core PRIVATE ${CHOLMOD_LIBRARY})
 
 # The embedded default model, compiled into the library so `dualblock demo` needs no file.
 file(READ ${PROJECT_SOURCE_DIR}/data/demo/part.geo DUALBLOCK_DEMO_GEO)
+file(READ ${PROJECT_SOURCE_DIR}/data/demo/demo.jsonl DUALBLOCK_DEMO_JOURNAL)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/data/demo/part.geo
+             ${PROJECT_SOURCE_DIR}/data/demo/demo.jsonl)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/dualblock/session/demo_model.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/dualblock/session/demo_model.h @ONLY)
 target_compile_definitions(dualblock_core PUBLIC DUALBLOCK_VERSION="${PROJECT_VERSION}")

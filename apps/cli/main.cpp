@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -18,6 +20,7 @@
 #include "dualblock/io/vtk_writer.h"
 #include "dualblock/session/demo_model.h"
 #include "dualblock/session/report.h"
+#include "dualblock/session/report_html.h"
 #include "dualblock/session/session.h"
 #include "server.h"
 
@@ -42,21 +45,50 @@ int report_error(const Error& error) {
   return exit_code_for(error);
 }
 
+// Progress on stderr: a bar redrawn in place on a terminal, plain lines (at most one a second per
+// step, and its end) otherwise.
 Callbacks make_callbacks(bool quiet) {
   Callbacks callbacks;
   if (quiet) return callbacks;
-  const auto start = std::chrono::steady_clock::now();
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   callbacks.log = [](LogLevel level, const std::string& text) {
     if (level == LogLevel::warning) std::cerr << "warning: " << text << "\n";
   };
-  callbacks.progress = [start, tty](const std::string& step, double fraction) {
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const std::string pct = fraction < 0 ? std::string("...") : fmt::format("{:3.0f}%", 100 * fraction);
-    if (tty)
-      std::cerr << fmt::format("\r{:<10} {} {:7.1f} s", step, pct, elapsed) << (fraction >= 1 ? "\n" : "") << std::flush;
-    else
+  struct State {
+    std::string step;
+    std::chrono::steady_clock::time_point step_start, last_line;
+  };
+  auto state = std::make_shared<State>();
+  callbacks.progress = [state, tty](const std::string& step, double fraction) {
+    const auto now = std::chrono::steady_clock::now();
+    // Steps named "hex: faces", "hex: blocks" are parts of one step ("hex").
+    const std::string group = step.substr(0, step.find(':'));
+    if (group != state->step) {
+      state->step = group;
+      state->step_start = now;
+      state->last_line = now - std::chrono::seconds(10);
+    }
+    const double elapsed = std::chrono::duration<double>(now - state->step_start).count();
+    const bool done = fraction >= 1;
+    if (tty) {
+      constexpr int kWidth = 30;
+      std::string bar;
+      if (fraction < 0) {
+        const int at = static_cast<int>(elapsed * 8) % kWidth;
+        bar = std::string(at, ' ') + "<=>" + std::string(kWidth - at, ' ');
+        bar.resize(kWidth);
+      } else {
+        const int filled = static_cast<int>(std::round(std::min(fraction, 1.0) * kWidth));
+        bar = std::string(filled, '#') + std::string(kWidth - filled, '.');
+      }
+      const std::string pct = fraction < 0 ? std::string("   ") : fmt::format("{:3.0f}", 100 * std::min(fraction, 1.0));
+      std::cerr << fmt::format("\r{:<8} [{}] {}% {:6.1f} s  {:<16}", group, bar, pct, elapsed, step) << (done ? "\n" : "")
+                << std::flush;
+    } else if (done || now - state->last_line >= std::chrono::seconds(1)) {
+      state->last_line = now;
+      const std::string pct = fraction < 0 ? std::string("...") : fmt::format("{:.0f}%", 100 * std::min(fraction, 1.0));
       std::cerr << fmt::format("{} {} {:.1f} s\n", step, pct, elapsed);
+    }
   };
   return callbacks;
 }
@@ -164,6 +196,9 @@ int write_report(const fs::path& out_dir, const nlohmann::json& report) {
   fs::create_directories(out_dir, ec);
   if (ec) return report_error(input_error(out_dir.string() + ": cannot create the folder: " + ec.message()));
   if (auto ok = write_file_atomically(out_dir / "report.json", report.dump(2) + "\n"); !ok) return report_error(ok.error());
+  const std::string title = "dualblock report: " + report.value("model", nlohmann::json::object()).value("path", std::string("session"));
+  if (auto ok = write_file_atomically(out_dir / "report.html", format_report_html(report, title)); !ok)
+    return report_error(ok.error());
   return kExitOk;
 }
 
@@ -203,26 +238,36 @@ int run_demo(const std::string& out_dir, const CommonOptions& common) {
   fs::create_directories(out, ec);
   if (ec) return report_error(input_error(out.string() + ": cannot create the folder: " + ec.message()));
   if (auto ok = write_file_atomically(out / kDemoModelName, kDemoModelGeo); !ok) return report_error(ok.error());
-  const std::string journal = fmt::format("{{\"cmd\":\"load\",\"path\":\"{}\",\"tets\":30000}}\n", kDemoModelName);
-  if (auto ok = write_file_atomically(out / "demo.jsonl", journal); !ok) return report_error(ok.error());
-
-  SessionOptions options;
-  options.callbacks = make_callbacks(common.quiet);
-  Session session(options);
-  const JournalRunResult result = run_journal(session, out / "demo.jsonl");
-  if (!result.status) return report_error(result.status.error());
-  const nlohmann::json report = session.report();
-  if (int rc = write_report(out, report); rc != kExitOk) return rc;
+  if (auto ok = write_file_atomically(out / kDemoJournalName, kDemoJournal); !ok) return report_error(ok.error());
+  if (!common.quiet && !common.json)
+    std::cerr << "dualblock demo: blocking the embedded part (a block with a through hole) with "
+              << (out / kDemoJournalName).string() << "\n";
+  CommonOptions quiet_report = common;
+  quiet_report.json = true;
+  std::ostringstream captured;
+  auto* old = std::cout.rdbuf(captured.rdbuf());
+  const int rc = run_journal_command((out / kDemoJournalName).string(), out.string(), quiet_report);
+  std::cout.rdbuf(old);
+  if (rc != kExitOk) return rc;
+  const nlohmann::json report = nlohmann::json::parse(captured.str());
   if (common.json) {
     std::cout << report.dump(2) << "\n";
-  } else {
-    std::cout << "dualblock demo: the embedded part (a block with a through hole), meshed and classified\n\n";
-    std::cout << format_model_report(report);
-    std::cout << "\nwritten: " << (out / kDemoModelName).string() << " (the part), " << (out / "demo.jsonl").string()
-              << " (the journal), " << (out / "report.json").string() << " (the report)\n";
-    std::cout << "next: dualblock info YOUR_PART.step --tets 100000, or dualblock run " << (out / "demo.jsonl").string()
-              << "\n";
+    return kExitOk;
   }
+  std::cout << format_model_report(report);
+  const auto& hex = report.at("hex");
+  std::cout << fmt::format("\nhex mesh        {} hexes, {} nodes, scaled Jacobian min {:.3f} mean {:.3f}, {} inverted\n",
+                           hex.at("cells").get<std::size_t>(), hex.at("nodes").get<std::size_t>(),
+                           hex.at("min_scaled_jacobian").get<double>(), hex.at("mean_scaled_jacobian").get<double>(),
+                           hex.at("inverted").get<std::size_t>());
+  std::cout << "\nwritten in " << out.string() << "/:\n"
+            << "  part.vtu part.msh part.cgns   the hex mesh (ParaView, gmsh, CFD solvers)\n"
+            << "  blocks.vtk zones.vtk sheets.vtk   blocks, dual zones, sheets (ParaView)\n"
+            << "  report.html report.json       the report (open report.html in a browser)\n"
+            << "  demo.jsonl part.geo           the journal and the part: dualblock run " << (out / kDemoJournalName).string()
+            << "\n"
+            << "next: dualblock serve " << (out / kDemoModelName).string()
+            << " (the interactive UI), or write your own journal (docs/journal.md)\n";
   return kExitOk;
 }
 

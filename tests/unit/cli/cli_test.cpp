@@ -17,8 +17,8 @@ struct CliRun {
   std::string output;  // stdout and stderr
 };
 
-CliRun run_cli(const std::string& args) {
-  const std::string command = std::string(DUALBLOCK_CLI) + " --quiet " + args + " 2>&1";
+CliRun run_cli(const std::string& args, bool quiet = true) {
+  const std::string command = std::string(DUALBLOCK_CLI) + (quiet ? " --quiet " : " ") + args + " 2>&1";
   FILE* pipe = ::popen(command.c_str(), "r");
   std::string output;
   std::array<char, 4096> buffer{};
@@ -84,8 +84,30 @@ TEST(Cli, DemoWritesItsReport) {
   EXPECT_EQ(report.at("geometry").at("seam_curves"), 1);  // the hole's cylinder
   EXPECT_EQ(report.at("geometry").at("surfaces"), 7);
   EXPECT_GT(report.at("mesh").at("tets").get<int>(), 15000);
-  EXPECT_TRUE(std::filesystem::exists(dir.path() / "demo" / "demo.jsonl"));
-  EXPECT_TRUE(std::filesystem::exists(dir.path() / "demo" / "part.geo"));
+  EXPECT_EQ(report.at("validity").at("valid"), true);
+  EXPECT_EQ(report.at("blocks").at("count"), 4);
+  EXPECT_EQ(report.at("hex").at("inverted"), 0);
+  for (const char* name : {"demo.jsonl", "part.geo", "part.vtu", "part.msh", "part.cgns", "blocks.vtk", "zones.vtk",
+                           "sheets.vtk", "report.json", "report.html"})
+    EXPECT_TRUE(std::filesystem::exists(dir.path() / "demo" / name)) << name;
+  std::ifstream html(dir.path() / "demo" / "report.html");
+  const std::string page{std::istreambuf_iterator<char>(html), std::istreambuf_iterator<char>()};
+  EXPECT_TRUE(contains(page, "<svg")) << "the histogram is an inline SVG";
+  EXPECT_TRUE(contains(page, "valid</b>: 16 dual zones"));
+  EXPECT_FALSE(contains(page, "<script"));  // self-contained, no script
+  // The summary says where to look next.
+  EXPECT_TRUE(contains(run.output, "report.html")) << run.output;
+  EXPECT_TRUE(contains(run.output, "0 inverted")) << run.output;
+}
+
+TEST(Cli, ProgressIsPlainLinesWhenStderrIsNotATerminal) {
+  dualblock::testing::TempDir dir;
+  const CliRun run = run_cli("demo --out " + (dir.path() / "demo").string(), false);
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_TRUE(contains(run.output, "frame 100%")) << run.output;
+  EXPECT_FALSE(contains(run.output, "\r")) << "no carriage returns off a terminal";
+  const CliRun quiet = run_cli("demo --out " + (dir.path() / "demo2").string());
+  EXPECT_FALSE(contains(quiet.output, "frame 100%")) << quiet.output;
 }
 
 }  // namespace

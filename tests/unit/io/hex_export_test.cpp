@@ -9,6 +9,7 @@
 #include "dualblock/io/medit_hex_writer.h"
 #include "dualblock/io/msh_writer.h"
 #include "dualblock/io/vtu_writer.h"
+#include "support/external_tools.h"
 #include "support/temp_dir.h"
 
 #include <algorithm>
@@ -169,20 +170,9 @@ std::vector<double> scaled_jacobians(const HexMesh& mesh) {
   return sj;
 }
 
-struct Command {
-  int status = -1;
-  std::string output;
-};
-Command run(const std::string& command) {
-  Command r;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) r.output.append(buffer, n);
-  const int status = ::pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using dualblock::testing::Command;
+using dualblock::testing::parse_keys;
+Command run(const std::string& command) { return dualblock::testing::run_command(command); }
 
 std::string read_all(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -196,15 +186,6 @@ std::vector<std::string> files_in(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
   return names;
-}
-
-// key=value lines of a checker's output.
-std::map<std::string, std::string> parse_keys(const std::string& output) {
-  std::map<std::string, std::string> keys;
-  std::istringstream in(output);
-  for (std::string line; std::getline(in, line);)
-    if (const auto eq = line.find('='); eq != std::string::npos) keys[line.substr(0, eq)] = line.substr(eq + 1);
-  return keys;
 }
 
 TEST(HexExportFixtures, AreValidBlockStructuredMeshes) {
