@@ -4,10 +4,12 @@
 // CLI would use it); its own time is not counted.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "dualblock/hex/generate_hex_mesh.h"
 #include "dualblock/hex/hex_quality.h"
+#include "dualblock/io/export_hex_mesh.h"
 #include "dualblock/session/session.h"
 
 using namespace dualblock;
@@ -55,8 +57,25 @@ int main(int argc, char** argv) {
       const HexQuality q = measure_hex_quality(*mesh, &projector);
       std::printf("quality: %.3f s, min scaled Jacobian %.6f, mean %.6f, inverted %u, max boundary distance %.3g\n",
                   seconds_since(qstart), q.min_scaled_jacobian, q.mean_scaled_jacobian, q.inverted, q.max_boundary_distance);
-      // Hook: VTU export timing of `*mesh` goes here once the io writer exists (lead).
     }
+    // Generated and exported (the figure: at most 5 s for 1M hexes).
+    const auto qstart = std::chrono::steady_clock::now();
+    const HexQuality q = measure_hex_quality(*mesh, nullptr);
+    const double quality_s = seconds_since(qstart);
+    const std::string vtu = (std::filesystem::temp_directory_path() / "dualblock_bench_hex.vtu").string();
+    const auto wstart = std::chrono::steady_clock::now();
+    HexMeshExport data;
+    data.mesh = &*mesh;
+    data.scaled_jacobian = &q.scaled_jacobian;
+    data.geometry = &model.geometry;
+    if (auto ok = export_hex_mesh(vtu, data); !ok) {
+      std::fprintf(stderr, "error: %s\n", ok.error().message.c_str());
+      return 4;
+    }
+    const double write_s = seconds_since(wstart);
+    std::printf("  + scaled Jacobians %.3f s + VTU write %.3f s (%.1f MB): generated and exported in %.3f s (goal 5 s)\n",
+                quality_s, write_s, std::filesystem::file_size(vtu) / 1e6, t + quality_s + write_s);
+    std::filesystem::remove(vtu);
     std::fflush(stdout);
   }
   return 0;
