@@ -70,7 +70,11 @@ Callbacks make_callbacks(bool quiet) {
     }
     const double elapsed = std::chrono::duration<double>(now - state->step_start).count();
     const bool done = fraction >= 1;
-    if (tty) {
+    // Quick steps (a sheet, a check) leave no line behind; the long ones always do.
+    const bool long_step = group == "mesh" || group == "frame" || group == "hex" || elapsed >= 1.0;
+    if (tty && done && !long_step) {
+      std::cerr << "\r\033[K" << std::flush;
+    } else if (tty) {
       constexpr int kWidth = 30;
       std::string bar;
       if (fraction < 0) {
@@ -84,7 +88,8 @@ Callbacks make_callbacks(bool quiet) {
       const std::string pct = fraction < 0 ? std::string("   ") : fmt::format("{:3.0f}", 100 * std::min(fraction, 1.0));
       std::cerr << fmt::format("\r{:<8} [{}] {}% {:6.1f} s  {:<16}", group, bar, pct, elapsed, step) << (done ? "\n" : "")
                 << std::flush;
-    } else if (done || now - state->last_line >= std::chrono::seconds(1)) {
+    } else if ((done && long_step) || (!done && now - state->last_line >= std::chrono::seconds(1) &&
+                                        (long_step || elapsed > 0))) {
       state->last_line = now;
       const std::string pct = fraction < 0 ? std::string("...") : fmt::format("{:.0f}%", 100 * std::min(fraction, 1.0));
       std::cerr << fmt::format("{} {} {:.1f} s\n", step, pct, elapsed);

@@ -78,9 +78,6 @@ std::vector<double> hex_jacobians_of(const S& s, const HexMesh& mesh) {
 struct Api::Caches {
   // Cleared after every command: a stage cannot change between two commands.
   std::optional<std::string> boundary, lines, zones, blocks, hex;
-  // The locator keeps its model alive, so the key cannot be reused by another model.
-  std::shared_ptr<const Model> locator_of;
-  std::unique_ptr<TetLocator> locator;
   void clear_display() { boundary.reset(), lines.reset(), zones.reset(), blocks.reset(), hex.reset(); }
 };
 
@@ -251,11 +248,7 @@ ApiResponse Api::pick(const json& body) {
   if (!at) return error_response(400, "'pick': 'at' must be three finite numbers");
   const Model* model = session_->model();
   if (!model) return error_response(409, "'pick': no model is loaded");
-  if (caches_->locator_of.get() != model) {
-    caches_->locator_of = session_->state().model;
-    caches_->locator = std::make_unique<TetLocator>(model->mesh);
-  }
-  const TetLocator& locator = *caches_->locator;
+  const TetLocator& locator = session_->tet_locator();
   const TetMesh& mesh = model->mesh;
   const bool was_inside = locator.inside(*at);
   TetId tet = locator.locate(*at);
@@ -432,7 +425,7 @@ ApiResponse Api::route(const ApiRequest& request) {
     }
     if (p == "/api/load_demo") return load_demo(body);
     if (p == "/api/accept") {
-      // The previewed command (or the one given): the session traces it again; deterministic.
+      // The previewed command (or the one given): the session accepts the previewed sheet as is.
       json command = body.contains("cmd") ? body : json();
       if (command.is_null()) {
         std::unique_lock lock(session_mutex_, std::defer_lock);

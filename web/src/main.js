@@ -623,8 +623,10 @@ const sjColour = (v, c) => (v <= 0 ? c.setRGB(0.85, 0.1, 0.1) : c.setHSL(0.33 * 
 function histogramBins(report, meta) {
   const h = report?.histogram ?? meta?.histogram;
   if (!h) return [];
-  const list = Array.isArray(h) ? h : h.bins ?? [];
-  return list.map((b, i) => (typeof b === 'number' ? { lo: -1 + (2 * i) / list.length, hi: -1 + (2 * (i + 1)) / list.length, count: b } : b));
+  // The report's {bins, lo, hi, counts}, a list of counts, or a list of {lo, hi, count}.
+  const list = Array.isArray(h) ? h : Array.isArray(h.counts) ? h.counts : Array.isArray(h.bins) ? h.bins : [];
+  const lo = h.lo ?? -1, hi = h.hi ?? 1;
+  return list.map((b, i) => (typeof b === 'number' ? { lo: lo + ((hi - lo) * i) / list.length, hi: lo + ((hi - lo) * (i + 1)) / list.length, count: b } : b));
 }
 function buildHex() {
   disposeGroup(layers.hex);

@@ -181,13 +181,24 @@ Expected<std::shared_ptr<const DualSheet>> Session::preview_sheet(const nlohmann
     return input_error(fmt::format("a preview traces a 'sheet' or 'boundary_sheet' command, not '{}'", cmd));
   auto sheet = trace(command, cmd == "boundary_sheet");
   if (!sheet) return sheet.error();
-  return std::shared_ptr<const DualSheet>(std::make_shared<const DualSheet>(std::move(*sheet)));
+  auto shared = std::make_shared<const DualSheet>(std::move(*sheet));
+  preview_ = Preview{command, shared, state_.frames};
+  return std::shared_ptr<const DualSheet>(shared);
 }
 
 Status Session::add_sheet(const nlohmann::json& command, bool boundary) {
-  auto sheet = trace(command, boundary);
-  if (!sheet) return sheet.error();
-  state_.sheets.push_back({state_.next_sheet_id++, std::make_shared<const DualSheet>(std::move(*sheet))});
+  // The sheet just previewed for this command on this field: tracing is deterministic, so it is the
+  // sheet a new trace would give.
+  if (preview_ && preview_->command == command && preview_->frames == state_.frames && state_.frames) {
+    state_.sheets.push_back({state_.next_sheet_id++, preview_->sheet});
+    preview_.reset();
+  } else {
+    options_.callbacks.report_progress(boundary ? "boundary_sheet" : "sheet", -1);
+    auto sheet = trace(command, boundary);
+    if (!sheet) return sheet.error();
+    state_.sheets.push_back({state_.next_sheet_id++, std::make_shared<const DualSheet>(std::move(*sheet))});
+    options_.callbacks.report_progress(boundary ? "boundary_sheet" : "sheet", 1);
+  }
   state_.check.reset();
   state_.blocks.reset();
   state_.hex.reset();
@@ -217,6 +228,7 @@ std::vector<SheetRef> Session::sheet_refs() const {
 
 Status Session::run_check(const nlohmann::json& command) {
   if (!state_.frames) return input_error("'check': no frame field (run 'frame' first)");
+  options_.callbacks.report_progress("check", -1);
   const auto start = std::chrono::steady_clock::now();
   auto stage = std::make_shared<CheckStage>();
   const auto refs = sheet_refs();
@@ -226,6 +238,7 @@ Status Session::run_check(const nlohmann::json& command) {
   stage->validity = check_validity(state_.model->mesh, state_.model->geometry, state_.frames->singularities, refs, stage->dual, options);
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   state_.check = std::move(stage);
+  options_.callbacks.report_progress("check", 1);
   state_.blocks.reset();
   state_.hex.reset();
   return Ok{};
@@ -243,6 +256,7 @@ Status Session::run_blocks() {
                                    first.rule, first.message));
   }
   const auto start = std::chrono::steady_clock::now();
+  options_.callbacks.report_progress("blocks", -1);
   auto blocks = extract_blocks(state_.model->mesh, state_.model->geometry, projector(), sheet_refs(), state_.check->dual);
   if (!blocks) return blocks.error();
   auto stage = std::make_shared<BlockStage>();
@@ -250,6 +264,7 @@ Status Session::run_blocks() {
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   state_.blocks = std::move(stage);
   state_.hex.reset();
+  options_.callbacks.report_progress("blocks", 1);
   return Ok{};
 }
 

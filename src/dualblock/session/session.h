@@ -90,8 +90,12 @@ class Session {
   // state-changing command (every command but "export").
   Status execute(const nlohmann::json& command, const std::filesystem::path& base_dir);
 
-  // Traces the sheet of a "sheet" or "boundary_sheet" command without accepting it.
+  // Traces the sheet of a "sheet" or "boundary_sheet" command without accepting it. Executing the
+  // same command next, on the same frame field, accepts this sheet without tracing it again.
   Expected<std::shared_ptr<const DualSheet>> preview_sheet(const nlohmann::json& command);
+
+  // The point locator of the loaded model (built on first use; needs a model).
+  const TetLocator& tet_locator() { return locator(); }
 
   bool can_undo() const { return !undo_.empty(); }
   bool can_redo() const { return !redo_.empty(); }
@@ -129,6 +133,12 @@ class Session {
   SessionState state_;
   std::vector<SessionState> undo_, redo_;
   std::vector<nlohmann::json> journal_;
+  struct Preview {
+    nlohmann::json command;
+    std::shared_ptr<const DualSheet> sheet;
+    std::shared_ptr<const FrameStage> frames;  // traced on this field
+  };
+  std::optional<Preview> preview_;
   // Built on demand for the model they point into (state_.model may change under undo).
   const Model* searches_model_ = nullptr;
   std::shared_ptr<TetLocator> locator_;
