@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -340,6 +341,10 @@ int main(int argc, char** argv) {
   serve->add_option("--host", serve_options.host, "Address to bind (loopback by default)")->capture_default_str();
   serve->add_option("--dir", serve_options.work_dir, "Working folder: loads and exports stay inside it (default: the current folder)");
   serve->add_option("--web", serve_options.web_dir, "Folder of the built UI (default: found in the build tree)");
+  std::string serve_journal;
+  serve->add_option("--journal", serve_journal,
+                    "Where the session writes its journal as it goes (default: dualblock-session-DATE-TIME.jsonl in "
+                    "the working folder); resume with dualblock run");
 
   try {
     app.parse(argc, argv);
@@ -360,6 +365,20 @@ int main(int argc, char** argv) {
     if (*serve) {
       if (!serve_open.empty()) serve_options.open = serve_open;
       serve_options.session.callbacks = make_callbacks(common.quiet);
+      // Every accepted command is on disk before the UI hears back: an interrupted session resumes.
+      fs::path journal_path = serve_journal;
+      if (journal_path.empty()) {
+        const std::time_t now = std::time(nullptr);
+        char stamp[32];
+        std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+        journal_path = fmt::format("dualblock-session-{}.jsonl", stamp);
+      }
+      const fs::path work = serve_options.work_dir.empty() ? fs::current_path() : serve_options.work_dir;
+      if (journal_path.is_relative()) journal_path = work / journal_path;
+      serve_options.session.journal_path = journal_path;
+      if (!common.quiet)
+        std::cerr << "journal: " << journal_path.string() << " (resume with dualblock run " << journal_path.string()
+                  << ")\n";
       return dualblock::server::run_server(serve_options);
     }
   } catch (const std::exception& e) {
