@@ -35,8 +35,9 @@ inline std::map<std::string, std::string> parse_keys(const std::string& output) 
   return keys;
 }
 
-// VTK's own reader and vtkMeshQuality on a .vtu: prints cells, hexahedra, min_quality and, when the
-// file has a scaled_jacobian cell array, min_sj and max_diff (largest |quality - scaled_jacobian|).
+// VTK's own reader and vtkMeshQuality on a .vtu: prints points, cells, hexahedra, min_quality, and
+// when the file has them: min_sj and max_diff (largest |quality - scaled_jacobian|), the `block`
+// cell array and the `dim` point array.
 // Run with Debian's interpreter (/usr/bin/python3): the one on PATH may lack python3-vtk9.
 inline constexpr const char* kVtkQualityCheck = R"(import sys
 from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
@@ -50,7 +51,10 @@ q.SetInputData(g)
 q.SetHexQualityMeasureToScaledJacobian()
 q.Update()
 quality = q.GetOutput().GetCellData().GetArray("Quality")
-sj = g.GetCellData().GetArray("scaled_jacobian")
+cd = g.GetCellData()
+sj = cd.GetArray("scaled_jacobian")
+block = cd.GetArray("block")
+dim = g.GetPointData().GetArray("dim")
 n = g.GetNumberOfCells()
 print("points=%d" % g.GetNumberOfPoints())
 print("cells=%d" % n)
@@ -59,6 +63,9 @@ print("min_quality=%.17g" % min((quality.GetValue(c) for c in range(n)), default
 if sj is not None:
     print("min_sj=%.17g" % min(sj.GetValue(c) for c in range(n)))
     print("max_diff=%.17g" % max(abs(quality.GetValue(c) - sj.GetValue(c)) for c in range(n)))
+print("blocks=%s" % ",".join(str(int(block.GetValue(c))) for c in range(n)))
+if dim is not None:
+    print("dims=%s" % ",".join(str(int(dim.GetValue(p))) for p in range(g.GetNumberOfPoints())))
 )";
 
 }  // namespace dualblock::testing

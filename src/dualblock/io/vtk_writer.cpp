@@ -19,6 +19,17 @@ void append_points(std::string& out, const std::vector<Vec3>& points) {
   for (const Vec3& p : points) out += fmt::format("{} {} {}\n", p[0], p[1], p[2]);
 }
 
+void append_tets(std::string& out, const TetMesh& mesh) {
+  const std::size_t nt = mesh.num_tets();
+  out += fmt::format("CELLS {} {}\n", nt, 5 * nt);
+  for (std::uint32_t t = 0; t < nt; ++t) {
+    const auto v = mesh.tet_vertices(TetId(t));
+    out += fmt::format("4 {} {} {} {}\n", v[0].value, v[1].value, v[2].value, v[3].value);
+  }
+  out += fmt::format("CELL_TYPES {}\n", nt);
+  for (std::size_t t = 0; t < nt; ++t) out += "10\n";
+}
+
 }  // namespace
 
 Status write_frame_field_vtk(const std::filesystem::path& path, const TetMesh& mesh, const GeometryModel& geometry,
@@ -31,13 +42,7 @@ Status write_frame_field_vtk(const std::filesystem::path& path, const TetMesh& m
   append_header(out, "dualblock frame field");
   append_points(out, mesh.points());
   const std::size_t nt = mesh.num_tets();
-  out += fmt::format("CELLS {} {}\n", nt, 5 * nt);
-  for (std::uint32_t t = 0; t < nt; ++t) {
-    const auto v = mesh.tet_vertices(TetId(t));
-    out += fmt::format("4 {} {} {} {}\n", v[0].value, v[1].value, v[2].value, v[3].value);
-  }
-  out += fmt::format("CELL_TYPES {}\n", nt);
-  for (std::size_t t = 0; t < nt; ++t) out += "10\n";
+  append_tets(out, mesh);
 
   const std::size_t nv = mesh.num_vertices();
   out += fmt::format("POINT_DATA {}\n", nv);
@@ -160,13 +165,7 @@ Status write_zones_vtk(const std::filesystem::path& path, const TetMesh& mesh, c
   out.reserve(mesh.num_vertices() * 60 + nt * 60);
   append_header(out, "dualblock dual zones");
   append_points(out, mesh.points());
-  out += fmt::format("CELLS {} {}\n", nt, 5 * nt);
-  for (std::uint32_t t = 0; t < nt; ++t) {
-    const auto v = mesh.tet_vertices(TetId(t));
-    out += fmt::format("4 {} {} {} {}\n", v[0].value, v[1].value, v[2].value, v[3].value);
-  }
-  out += fmt::format("CELL_TYPES {}\n", nt);
-  for (std::size_t t = 0; t < nt; ++t) out += "10\n";
+  append_tets(out, mesh);
   out += fmt::format("CELL_DATA {}\nSCALARS zone int 1\nLOOKUP_TABLE default\n", nt);
   for (std::size_t t = 0; t < nt; ++t)
     out += fmt::format("{}\n", dual.tet_zone[t] == UINT32_MAX ? -1 : static_cast<long>(dual.tet_zone[t]));

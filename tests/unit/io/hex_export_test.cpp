@@ -204,37 +204,10 @@ TEST(HexExportFixtures, AreValidBlockStructuredMeshes) {
 // ---------------------------------------------------------------------------------------------
 // VTU, checked by VTK itself (Debian python3-vtk9, run with the system interpreter).
 
-constexpr const char* kVtkCheck = R"(import sys
-from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
-from vtkmodules.vtkFiltersVerdict import vtkMeshQuality
-r = vtkXMLUnstructuredGridReader()
-r.SetFileName(sys.argv[1])
-r.Update()
-g = r.GetOutput()
-q = vtkMeshQuality()
-q.SetInputData(g)
-q.SetHexQualityMeasureToScaledJacobian()
-q.Update()
-quality = q.GetOutput().GetCellData().GetArray("Quality")
-cd = g.GetCellData()
-sj = cd.GetArray("scaled_jacobian")
-block = cd.GetArray("block")
-dim = g.GetPointData().GetArray("dim")
-n = g.GetNumberOfCells()
-print("points=%d" % g.GetNumberOfPoints())
-print("cells=%d" % n)
-print("hexahedra=%d" % sum(1 for c in range(n) if g.GetCellType(c) == 12))
-print("min_quality=%.17g" % min((quality.GetValue(c) for c in range(n)), default=float("nan")))
-if sj is not None:
-    print("min_sj=%.17g" % min(sj.GetValue(c) for c in range(n)))
-    print("max_diff=%.17g" % max(abs(quality.GetValue(c) - sj.GetValue(c)) for c in range(n)))
-print("blocks=%s" % ",".join(str(int(block.GetValue(c))) for c in range(n)))
-if dim is not None:
-    print("dims=%s" % ",".join(str(int(dim.GetValue(p))) for p in range(g.GetNumberOfPoints())))
-)";
+
 
 std::map<std::string, std::string> vtk_check(const TempDir& dir, const fs::path& vtu) {
-  const fs::path script = dir.write("vtk_check.py", kVtkCheck);
+  const fs::path script = dir.write("vtk_check.py", dualblock::testing::kVtkQualityCheck);
   const Command r = run("/usr/bin/python3 " + script.string() + " " + vtu.string());
   EXPECT_EQ(r.status, 0) << "python3-vtk9 is needed (scripts/setup installs it): " << r.output;
   return parse_keys(r.output);

@@ -7,6 +7,7 @@
 #include "dualblock/session/demo_model.h"
 #include "dualblock/session/session.h"
 #include "support/external_tools.h"
+#include "unit/hex/hex_test_util.h"
 #include "support/temp_dir.h"
 
 using namespace dualblock;
@@ -16,24 +17,6 @@ using dualblock::testing::TempDir;
 using nlohmann::json;
 
 namespace {
-
-// Every interior hex face shared by exactly two hexes, every other one a boundary quad.
-void expect_conforming(const HexMesh& mesh) {
-  static constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-  std::map<std::array<std::uint32_t, 4>, int> uses;
-  for (const auto& h : mesh.hexes)
-    for (const auto& f : kFaces) {
-      std::array<std::uint32_t, 4> key{h[f[0]], h[f[1]], h[f[2]], h[f[3]]};
-      std::sort(key.begin(), key.end());
-      ++uses[key];
-    }
-  std::size_t once = 0;
-  for (const auto& [key, n] : uses) {
-    ASSERT_LE(n, 2);
-    once += n == 1;
-  }
-  EXPECT_EQ(once, mesh.boundary.size());
-}
 
 // VTK reads the VTU back with the same hexes and its vtkMeshQuality agrees with ours.
 void expect_vtk_agrees(const TempDir& dir, const std::filesystem::path& vtu, const HexStage& hex) {
@@ -91,7 +74,8 @@ TEST(HexPipeline, TheDemoJournalGivesAValidHexMesh) {
   EXPECT_EQ(hex.quality.inverted, 0u);
   EXPECT_GT(hex.quality.min_scaled_jacobian, 0.3);
   EXPECT_LT(hex.quality.max_boundary_distance, 1e-6 * 4.0);  // of the part's size (4)
-  expect_conforming(hex.mesh);
+  const BoundaryProjector projector(session.model()->mesh, session.model()->geometry);
+  dualblock::testing::expect_conforming(hex.mesh, projector, 1e-6 * 4.0);
   expect_vtk_agrees(dir, dir.path() / "part.vtu", hex);
   expect_gmsh_reads(dir, dir.path() / "part.msh", hex);
   expect_cgnscheck_accepts(dir.path() / "part.cgns");
@@ -117,7 +101,8 @@ TEST(HexPipeline, CylinderOGridHexesArePositiveAndOnTheCad) {
     const double to_cap = std::min(std::abs(x[2]), std::abs(x[2] - 30.0));
     EXPECT_LT(std::min(to_side, to_cap), 1e-6 * 30.0) << p;
   }
-  expect_conforming(hex.mesh);
+  const BoundaryProjector projector(session.model()->mesh, session.model()->geometry);
+  dualblock::testing::expect_conforming(hex.mesh, projector, 1e-6 * 30.0);
   expect_vtk_agrees(dir, dir.path() / "cylinder.vtu", hex);
 }
 
