@@ -24,6 +24,7 @@ std::vector<json> cube_commands() {
       json{{"cmd", "sheet"}, {"at", {0.47, 0.52, 0.49}}, {"dir", {0, 0, 1}}},
       json{{"cmd", "check"}},
       json{{"cmd", "blocks"}},
+      json{{"cmd", "hex"}, {"cells", 2}},
   };
 }
 
@@ -58,8 +59,9 @@ TEST(UndoRedo, EveryCommandUndoesAndRedoesToTheSameReport) {
   }
   ASSERT_NE(session.blocks(), nullptr);
   EXPECT_EQ(session.blocks()->blocks.blocks.size(), 1u);
-  // 9 commands, each with an undo and a redo.
-  EXPECT_EQ(session.journal().size(), 27u);
+  EXPECT_EQ(session.hex()->mesh.hexes.size(), 8u);
+  // 10 commands, each with an undo and a redo.
+  EXPECT_EQ(session.journal().size(), 30u);
 }
 
 TEST(UndoRedo, UndoAllTheWayBackThenRedoAll) {
@@ -76,6 +78,19 @@ TEST(UndoRedo, UndoAllTheWayBackThenRedoAll) {
   for (std::size_t i = 0; i < commands.size(); ++i) ASSERT_TRUE(session.execute(json{{"cmd", "redo"}}, ".").ok());
   EXPECT_FALSE(session.can_redo());
   EXPECT_EQ(without_timings(session.report()), full);
+}
+
+TEST(UndoRedo, ExportIsJournaledButNotUndone) {
+  dualblock::testing::TempDir dir;
+  Session session;
+  for (const json& command : cube_commands()) ASSERT_TRUE(session.execute(command, ".").ok());
+  const std::size_t journaled = session.journal().size();
+  ASSERT_TRUE(session.execute(json{{"cmd", "export"}, {"path", "cube.vtu"}}, dir.path()).ok());
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "cube.vtu"));
+  EXPECT_EQ(session.journal().size(), journaled + 1);
+  ASSERT_TRUE(session.execute(json{{"cmd", "undo"}}, ".").ok());  // undoes "hex", not the export
+  EXPECT_EQ(session.hex(), nullptr);
+  EXPECT_NE(session.blocks(), nullptr);
 }
 
 TEST(UndoRedo, UndoDoesNotRecomputeTheFrameField) {
