@@ -112,7 +112,7 @@ void print_report(const nlohmann::json& report, bool json) {
 }
 
 int run_info(const std::string& model_path, std::optional<std::size_t> tets, std::optional<double> size,
-             double feature_angle, const CommonOptions& common) {
+             double feature_angle, bool entities, const CommonOptions& common) {
   SessionOptions options;
   options.callbacks = make_callbacks(common.quiet);
   Session session(options);
@@ -121,7 +121,15 @@ int run_info(const std::string& model_path, std::optional<std::size_t> tets, std
   if (size) command["size"] = *size;
   command["feature_angle"] = feature_angle;
   if (auto ok = session.execute(command, fs::current_path()); !ok) return report_error(ok.error());
-  print_report(session.report(), common.json);
+  nlohmann::json report = session.report();
+  if (entities) {
+    report["entities"] = geometry_entities_report(*session.model());
+    if (!common.json) {
+      std::cout << format_model_report(report) << "\n" << format_geometry_entities(report["entities"]);
+      return kExitOk;
+    }
+  }
+  print_report(report, common.json);
   return kExitOk;
 }
 
@@ -297,6 +305,10 @@ int main(int argc, char** argv) {
   info->add_option("--feature-angle", feature_angle, "Dihedral angle (degrees) of a feature edge for meshes without geometry")
       ->check(CLI::Range(0.0, 180.0));
   info->add_flag("--json", common.json, "Print the report as JSON");
+  bool info_entities = false;
+  info->add_flag("--entities", info_entities,
+                 "List every geometric vertex (position), curve and surface (area, bounding box) by the ids the "
+                 "validity messages use");
 
   std::string frame_source = "generate", frame_output, lines_output;
   auto* frame = app.add_subcommand("frame", "Compute (or read) the frame field of a model and its singularity graph");
@@ -354,7 +366,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*info) return run_info(model_path, tets, size, feature_angle, common);
+    if (*info) return run_info(model_path, tets, size, feature_angle, info_entities, common);
     if (*frame) return run_frame(model_path, tets, size, frame_source, frame_output, lines_output, common);
     if (*sheet) {
       if (!sheet_boundary && sheet_dir.empty()) return report_error({ErrorKind::usage, "give --dir DX,DY,DZ or --boundary"});

@@ -1,5 +1,7 @@
 #include "dualblock/session/report.h"
 
+#include <limits>
+
 #include <fmt/format.h>
 
 #include "dualblock/session/session.h"
@@ -17,6 +19,69 @@ ClassificationCounts count_classification(const GeometryModel& geometry) {
     }
   }
   return c;
+}
+
+nlohmann::json geometry_entities_report(const Model& model) {
+  using nlohmann::json;
+  const TetMesh& mesh = model.mesh;
+  const GeometryModel& geo = model.geometry;
+  json vertices = json::array(), curves = json::array(), surfaces = json::array();
+  for (std::size_t v = 0; v < geo.vertices.size(); ++v) {
+    const GeomVertex& g = geo.vertices[v];
+    vertices.push_back({{"id", v}, {"at", {g.position[0], g.position[1], g.position[2]}}, {"corner", g.corner}, {"tag", g.source_tag}});
+  }
+  for (std::size_t c = 0; c < geo.curves.size(); ++c) {
+    const GeomCurve& g = geo.curves[c];
+    double length = 0;
+    for (const auto& seg : g.segments) length += norm(mesh.point(seg[1]) - mesh.point(seg[0]));
+    json ends = json::array(), faces = json::array();
+    for (GeomVertexId v : g.vertices) ends.push_back(v.value);
+    for (SurfaceId s : g.surfaces) faces.push_back(s.value);
+    curves.push_back({{"id", c}, {"kind", to_string(g.kind)}, {"vertices", ends}, {"surfaces", faces}, {"length", length},
+                      {"tag", g.source_tag}});
+  }
+  for (std::size_t s = 0; s < geo.surfaces.size(); ++s) {
+    const GeomSurface& g = geo.surfaces[s];
+    double area = 0;
+    Vec3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+    Vec3 hi = -1.0 * lo;
+    for (BoundaryFaceId f : g.faces) {
+      const auto fv = mesh.boundary_face_vertices(f);
+      area += 0.5 * norm(cross(mesh.point(fv[1]) - mesh.point(fv[0]), mesh.point(fv[2]) - mesh.point(fv[0])));
+      for (VertexId v : fv)
+        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], mesh.point(v)[k]), hi[k] = std::max(hi[k], mesh.point(v)[k]);
+    }
+    json bounding = g.faces.empty() ? json(nullptr) : json{lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
+    json bounding_curves = json::array();
+    for (CurveId c : g.curves) bounding_curves.push_back(c.value);
+    surfaces.push_back({{"id", s}, {"faces", g.faces.size()}, {"area", area}, {"bbox", bounding}, {"curves", bounding_curves},
+                        {"tag", g.source_tag}});
+  }
+  return {{"vertices", vertices}, {"curves", curves}, {"surfaces", surfaces}};
+}
+
+std::string format_geometry_entities(const nlohmann::json& e) {
+  std::string out;
+  for (const auto& v : e.at("vertices")) {
+    const auto& at = v.at("at");
+    out += fmt::format("vertex {:<4} ({:.6g}, {:.6g}, {:.6g}){}\n", v.at("id").get<int>(), at[0].get<double>(),
+                       at[1].get<double>(), at[2].get<double>(), v.at("corner").get<bool>() ? " corner" : "");
+  }
+  for (const auto& c : e.at("curves"))
+    out += fmt::format("curve {:<5} {}, length {:.4g}, vertices {}, surfaces {}\n", c.at("id").get<int>(),
+                       c.at("kind").get<std::string>(), c.at("length").get<double>(), c.at("vertices").dump(),
+                       c.at("surfaces").dump());
+  for (const auto& s : e.at("surfaces")) {
+    std::string box = "no faces";
+    if (!s.at("bbox").is_null()) {
+      const auto& b = s.at("bbox");
+      box = fmt::format("[{:.4g}, {:.4g}] x [{:.4g}, {:.4g}] x [{:.4g}, {:.4g}]", b[0].get<double>(), b[3].get<double>(),
+                        b[1].get<double>(), b[4].get<double>(), b[2].get<double>(), b[5].get<double>());
+    }
+    out += fmt::format("surface {:<3} area {:.4g}, {} faces, {}, curves {}\n", s.at("id").get<int>(), s.at("area").get<double>(),
+                       s.at("faces").get<std::size_t>(), box, s.at("curves").dump());
+  }
+  return out;
 }
 
 nlohmann::json model_report(const Model& model) {

@@ -14,6 +14,13 @@ ClassificationCounts count_classification(const GeometryModel& geometry);
 // Keys: model, mesh, geometry, classification, bbox, volume, frames_present, timings_s, gmsh, warnings.
 nlohmann::json model_report(const Model& model);
 
+// entities.{vertices: [{id, at, corner, tag}], curves: [{id, kind, vertices, surfaces, length, tag}],
+// surfaces: [{id, faces, area, bbox, curves, tag}]}: where every geometric entity is, by the ids the
+// validity messages use.
+nlohmann::json geometry_entities_report(const Model& model);
+// Plain text of the same, one entity a line.
+std::string format_geometry_entities(const nlohmann::json& entities);
+
 struct FrameStage;
 // Keys: frame.{source,energy_per_edge,alignment_deg_max,alignment_deg_mean,iterations,...},
 // singularity.{singular_tets,lines,points_interior,points_boundary,lines_3_5,line_list[]}.

@@ -62,6 +62,30 @@ TEST(Cli, InfoPrintsTheReport) {
   EXPECT_EQ(report.at("classification").at("on_vertex"), 8);
 }
 
+TEST(Cli, InfoListsTheGeometricEntities) {
+  dualblock::testing::TempDir dir;
+  dir.write("cube.geo", "SetFactory(\"OpenCASCADE\");\nBox(1) = {0,0,0,2,1,1};\n");
+  const CliRun run = run_cli("info " + (dir.path() / "cube.geo").string() + " --tets 2000 --entities --json");
+  ASSERT_EQ(run.code, 0) << run.output;
+  const auto report = nlohmann::json::parse(run.output);
+  const auto& e = report.at("entities");
+  ASSERT_EQ(e.at("vertices").size(), 8u);
+  ASSERT_EQ(e.at("curves").size(), 12u);
+  ASSERT_EQ(e.at("surfaces").size(), 6u);
+  double area = 0, length = 0;
+  for (const auto& v : e.at("vertices")) {
+    EXPECT_TRUE(v.at("corner").get<bool>());
+    for (int k = 0; k < 3; ++k) {
+      const double x = v.at("at")[k];
+      EXPECT_TRUE(x == 0 || x == 1 || x == 2) << x;
+    }
+  }
+  for (const auto& c : e.at("curves")) length += c.at("length").get<double>();
+  for (const auto& s : e.at("surfaces")) area += s.at("area").get<double>();
+  EXPECT_NEAR(length, 4 * (2 + 1 + 1), 1e-9);
+  EXPECT_NEAR(area, 2 * (2 + 2 + 1), 1e-9);
+}
+
 TEST(Cli, RunReportsTheFailingLine) {
   dualblock::testing::TempDir dir;
   dir.write("cube.geo", "SetFactory(\"OpenCASCADE\");\nBox(1) = {0,0,0,1,1,1};\n");
