@@ -49,6 +49,87 @@ std::vector<std::uint32_t> intersect(const std::vector<std::uint32_t>& a, const 
   return out;
 }
 
+// The surfaces of a boundary face whose nodes share no surface, when each node lies on a surface of
+// one group of surfaces joined by smooth curves (tangent surfaces: a tube and the plane tangent to
+// it, a round top and the flat faces it continues): the face lies across the tangent join. The
+// group's surfaces that its nodes lie on, sorted; empty when there is no such group (the face then
+// leaves a gap).
+std::vector<std::uint32_t> smooth_group(const GeometryModel& geometry, const std::vector<PrimalNode>& nodes,
+                                        const std::array<std::uint32_t, 4>& face_nodes) {
+  // Smooth components of the surfaces (union-find).
+  std::vector<std::uint32_t> parent(geometry.surfaces.size());
+  for (std::uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const GeomCurve& curve : geometry.curves)
+    if (curve.kind == CurveKind::smooth)
+      for (std::size_t k = 1; k < curve.surfaces.size(); ++k) {
+        const std::uint32_t a = find(curve.surfaces[0].value), b = find(curve.surfaces[k].value);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+      }
+  std::array<std::vector<std::uint32_t>, 4> node_surfaces;
+  std::vector<std::uint32_t> c;
+  for (int k = 0; k < 4; ++k) {
+    entities_of(geometry, nodes[face_nodes[k]].on, node_surfaces[k], c);
+    if (node_surfaces[k].empty()) return {};  // an interior node
+  }
+  std::vector<std::uint32_t> best;
+  for (std::uint32_t root : node_surfaces[0]) {
+    root = find(root);
+    std::vector<std::uint32_t> group;
+    bool all = true;
+    for (const auto& surfaces : node_surfaces) {
+      bool hit = false;
+      for (std::uint32_t s : surfaces)
+        if (find(s) == root) hit = true, group.push_back(s);
+      all = all && hit;
+    }
+    if (!all) continue;
+    std::sort(group.begin(), group.end());
+    group.erase(std::unique(group.begin(), group.end()), group.end());
+    if (group.size() < 2 || (!best.empty() && group.size() >= best.size())) continue;
+    // Joined to one another directly: two planes tangent to the two sides of a tube are not.
+    std::vector<std::uint32_t> reached{group.front()};
+    for (bool grew = true; grew;) {
+      grew = false;
+      for (const GeomCurve& curve : geometry.curves) {
+        if (curve.kind != CurveKind::smooth) continue;
+        for (SurfaceId a : curve.surfaces)
+          for (SurfaceId b : curve.surfaces) {
+            const bool in_a = std::find(reached.begin(), reached.end(), a.value) != reached.end();
+            const bool in_b = std::find(reached.begin(), reached.end(), b.value) != reached.end();
+            if (in_a && !in_b && std::binary_search(group.begin(), group.end(), b.value)) {
+              reached.push_back(b.value);
+              grew = true;
+            }
+          }
+      }
+    }
+    if (reached.size() == group.size()) best = group;
+  }
+  return best;
+}
+
+// Two sharp curves, one under each end of a block edge, that continue each other through a vertex
+// that is not a corner (a round top's arc and the straight edge it is tangent to): the edge runs
+// along both. {0, 0} when there are none.
+std::array<std::uint32_t, 2> curve_chain(const GeometryModel& geometry, const std::vector<std::uint32_t>& a,
+                                         const std::vector<std::uint32_t>& b) {
+  for (std::uint32_t ca : a)
+    for (std::uint32_t cb : b) {
+      if (ca == cb) continue;
+      const GeomCurve& x = geometry.curves[ca];
+      const GeomCurve& y = geometry.curves[cb];
+      if (x.kind != CurveKind::sharp || y.kind != CurveKind::sharp) continue;
+      for (GeomVertexId v : x.vertices)
+        if (!geometry.vertices[v.index()].corner && std::find(y.vertices.begin(), y.vertices.end(), v) != y.vertices.end())
+          return {ca, cb};
+    }
+  return {0, 0};
+}
+
 // On its corner; else projected on the nearest sharp curve it touches; else on the nearest surface
 // it touches; else at its centre. A vertex that is not a corner (a circle's seam end) and a smooth or
 // seam curve are not features: a node is not pinned to them.
@@ -280,7 +361,7 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
     }
     for (const auto& e : kHexEdges) {
       std::array<std::uint32_t, 2> key{std::min(block.nodes[e[0]], block.nodes[e[1]]), std::max(block.nodes[e[0]], block.nodes[e[1]])};
-      if (edge_index.try_emplace(key, static_cast<std::uint32_t>(out.edges.size())).second) out.edges.push_back({key, {}});
+      if (edge_index.try_emplace(key, static_cast<std::uint32_t>(out.edges.size())).second) out.edges.push_back({key, {}, {}});
     }
   }
 
@@ -295,6 +376,10 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
     }
     if (common.size() >= 1) {
       face.on = Classification{2, common.front()};
+      face.surfaces = {common.front()};
+    } else if (const auto group = smooth_group(geometry, out.nodes, face.nodes); !group.empty()) {
+      face.on = Classification{2, group.front()};
+      face.surfaces = group;
     } else {
       out.conformity_problems.push_back(fmt::format(
           "block face ({}, {}, {}, {}) of block {} bounds only one block but lies on no surface: the blocks leave a gap",
@@ -302,12 +387,15 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
     }
   }
   // Edges: on a curve both ends share; else on the surface of a boundary face holding them; else interior.
-  std::map<std::array<std::uint32_t, 2>, std::uint32_t> edge_surface;
-  for (const BlockFace& face : out.faces) {
+  std::map<std::array<std::uint32_t, 2>, std::uint32_t> edge_surface;  // edge -> boundary face holding it
+  for (std::uint32_t f = 0; f < out.faces.size(); ++f) {
+    const BlockFace& face = out.faces[f];
     if (face.on.dim != 2) continue;
     for (int k = 0; k < 4; ++k) {
       const std::uint32_t a = face.nodes[k], b = face.nodes[(k + 1) % 4];
-      edge_surface[{std::min(a, b), std::max(a, b)}] = face.on.id;
+      auto [it, inserted] = edge_surface.try_emplace({std::min(a, b), std::max(a, b)}, f);
+      // Prefer a face on one surface: the edge then lies on it.
+      if (!inserted && out.faces[it->second].surfaces.size() > face.surfaces.size()) it->second = f;
     }
   }
   for (BlockEdge& edge : out.edges) {
@@ -315,11 +403,22 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
     entities_of(geometry, out.nodes[edge.nodes[1]].on, s1, c1);
     const auto curves = intersect(c0, c1);
     auto surface = edge_surface.find(edge.nodes);
-    if (!curves.empty() && surface != edge_surface.end())
+    edge.entities.clear();
+    if (!curves.empty() && surface != edge_surface.end()) {
       edge.on = Classification{1, curves.front()};
-    else if (surface != edge_surface.end())
-      edge.on = Classification{2, surface->second};
-    else
+      edge.entities = {curves.front()};
+    } else if (const auto chain = curve_chain(geometry, c0, c1); chain[0] != chain[1] && surface != edge_surface.end()) {
+      edge.on = Classification{1, chain[0]};
+      edge.entities = {chain[0], chain[1]};
+    } else if (surface != edge_surface.end()) {
+      const BlockFace& face = out.faces[surface->second];
+      // On one surface both ends touch when there is one; else the face's smooth group.
+      const auto both = intersect(s0, s1);
+      for (std::uint32_t s : face.surfaces)
+        if (edge.entities.empty() && std::binary_search(both.begin(), both.end(), s)) edge.entities = {s};
+      if (edge.entities.empty()) edge.entities = face.surfaces;
+      edge.on = Classification{2, edge.entities.front()};
+    } else
       edge.on = Classification{3, 0};
   }
 

@@ -31,11 +31,18 @@ struct BlockFace {
   std::array<std::uint32_t, 4> nodes{};  // as in the first block that has it
   std::array<std::uint32_t, 2> blocks{UINT32_MAX, UINT32_MAX};
   Classification on{};  // dim 2: on that surface; dim 3: interior
+  // dim 2: the surfaces it lies on, `on.id` first: one, or several joined by smooth curves (a face
+  // across a tangent join, e.g. a tube and the plane tangent to it); points go to the nearest.
+  std::vector<std::uint32_t> surfaces;
 };
 
 struct BlockEdge {
   std::array<std::uint32_t, 2> nodes{};  // lower index first
   Classification on{};  // dim 1 curve, 2 surface, 3 interior
+  // The entities of dimension on.dim it lies on, `on.id` first: one, or (dim 1) two sharp curves
+  // continuing each other through a vertex that is not a corner (an arc and the straight edge it is
+  // tangent to), or (dim 2) the surfaces of the boundary face holding it (see BlockFace::surfaces).
+  std::vector<std::uint32_t> entities;
 };
 
 struct BlockStructure {

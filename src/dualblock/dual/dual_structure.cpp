@@ -114,7 +114,9 @@ void build_zones(const TetMesh& mesh, const GeometryModel& geometry, const Singu
     sort_unique(zone.bounding_sheets);
     sort_unique(zone.points);
     sort_unique(zone.lines);
-    if (volume > 0) {
+    // A thin zone (a layer one or two tets thick: fewer uncut tets than vertices) is its vertices:
+    // its few whole tets sit anywhere along it and their centroid says nothing of where it lies.
+    if (volume > 0 && zone.tets.size() >= zone.vertices.size()) {
       zone.centre = (1.0 / volume) * weighted;
     } else {
       Vec3 sum{0, 0, 0};

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include <fmt/format.h>
@@ -59,10 +60,46 @@ bool project_on(const BoundaryProjector& projector, const Classification& on, Ve
   return true;
 }
 
+// As above; on several entities of dimension on.dim (`ids`: surfaces joined by smooth curves, curves
+// continuing each other, see BlockFace::surfaces and BlockEdge::entities): on the nearest of them,
+// which `chosen` then names.
+bool project_on(const BoundaryProjector& projector, const Classification& on, const std::vector<std::uint32_t>& ids,
+                Vec3& p, Classification* chosen = nullptr) {
+  if ((on.dim != 1 && on.dim != 2) || ids.size() < 2) {
+    if (chosen) *chosen = on;
+    return project_on(projector, on, p);
+  }
+  if (on.dim == 2) {
+    // The surface of the nearest boundary face, when it is one of them: a CAD surface extends beyond
+    // its trimmed face (a round top's cylinder under the flat faces it continues), so the nearest
+    // untrimmed surface can be the wrong one.
+    const BoundaryProjectionResult r = projector.project_on_boundary(p);
+    if (std::isfinite(r.distance) && std::find(ids.begin(), ids.end(), r.surface.value) != ids.end()) {
+      p = r.point;
+      if (chosen) *chosen = Classification{2, r.surface.value};
+      return true;
+    }
+  }
+  double best = std::numeric_limits<double>::infinity();
+  Vec3 point = p;
+  for (std::uint32_t id : ids) {
+    const ProjectionResult r =
+        on.dim == 1 ? projector.project_on_curve(CurveId(id), p) : projector.project_on_surface(SurfaceId(id), p);
+    if (std::isfinite(r.distance) && r.distance < best) {
+      best = r.distance;
+      point = r.point;
+      if (chosen) *chosen = Classification{on.dim, id};
+    }
+  }
+  if (!std::isfinite(best)) return false;
+  p = point;
+  return true;
+}
+
 // The edge from a to b on its entity: `segments` (a power of two) pieces by midpoint subdivision,
 // each new midpoint projected, so the polyline follows curved entities without folding.
-bool edge_polyline(const BoundaryProjector& projector, const Classification& on, const Vec3& a, const Vec3& b,
-                   std::uint32_t segments, std::vector<Vec3>& out) {
+bool edge_polyline(const BoundaryProjector& projector, const Classification& on, const std::vector<std::uint32_t>& ids,
+                   const Vec3& a, const Vec3& b, std::uint32_t segments, std::vector<Vec3>& out) {
   out.assign({a, b});
   if (on.dim == 3) return true;
   std::vector<Vec3> next;
@@ -71,7 +108,7 @@ bool edge_polyline(const BoundaryProjector& projector, const Classification& on,
     next.reserve(2 * out.size());
     for (std::size_t i = 0; i + 1 < out.size(); ++i) {
       Vec3 mid = 0.5 * (out[i] + out[i + 1]);
-      if (!project_on(projector, on, mid)) return false;
+      if (!project_on(projector, on, ids, mid)) return false;
       next.push_back(out[i]);
       next.push_back(mid);
     }
@@ -183,7 +220,7 @@ Expected<HexMesh> generate_hex_mesh(const TetMesh& /*mesh*/, const GeometryModel
   };
   auto build_polyline = [&](std::uint32_t e, std::uint32_t segments) {
     const BlockEdge& edge = blocks.edges[e];
-    return edge_polyline(projector, edge.on, blocks.nodes[edge.nodes[0]].position,
+    return edge_polyline(projector, edge.on, edge.entities, blocks.nodes[edge.nodes[0]].position,
                          blocks.nodes[edge.nodes[1]].position, segments, polylines[e]);
   };
   constexpr std::uint32_t kLengthSegments = 64;
@@ -290,10 +327,11 @@ Expected<HexMesh> generate_hex_mesh(const TetMesh& /*mesh*/, const GeometryModel
     for (std::uint32_t t = 1; t < n; ++t) {
       ids[t] = static_cast<std::uint32_t>(edge_first[e] + t - 1);
       Vec3 p = samples[t];
-      if (!project_on(projector, edge.on, p))
+      Classification chosen = on;
+      if (!project_on(projector, edge.on, edge.entities, p, &chosen))
         return input_error(fmt::format("hex mesh: {}: the {} has nothing to project on", edge_text(e), dim_name(edge.on.dim)));
       out.points[ids[t]] = p;
-      out.point_on[ids[t]] = on;
+      out.point_on[ids[t]] = edge.on.dim == 3 ? on : chosen;
     }
     polylines[e] = {};
   }
@@ -334,10 +372,11 @@ Expected<HexMesh> generate_hex_mesh(const TetMesh& /*mesh*/, const GeometryModel
           const double u = double(a) / nu, v = double(b) / nv;
           Vec3 p = (1 - v) * P(a, 0) + v * P(a, nv) + (1 - u) * P(0, b) + u * P(nu, b) -
                    ((1 - u) * (1 - v) * P(0, 0) + u * (1 - v) * P(nu, 0) + u * v * P(nu, nv) + (1 - u) * v * P(0, nv));
-          if (!project_on(projector, on, p)) face_failed[f] = 1;
+          Classification chosen = on;
+          if (!project_on(projector, on, blocks.faces[f].surfaces, p, &chosen)) face_failed[f] = 1;
           const std::uint32_t id = ids[a + std::size_t(nu + 1) * b];
           out.points[id] = p;
-          out.point_on[id] = on;
+          out.point_on[id] = chosen;
         }
     }
   });
@@ -460,6 +499,18 @@ Expected<HexMesh> generate_hex_mesh(const TetMesh& /*mesh*/, const GeometryModel
           for (int v = 0; v < 4; ++v) q.nodes[v] = out.hexes[h][lf.hex_face[v]];
           q.hex = h;
           q.surface = SurfaceId(face.on.id);
+          if (face.surfaces.size() > 1) {
+            // Across a tangent join: the surface most of its nodes lie on.
+            int most = 0;
+            for (std::uint32_t s : face.surfaces) {
+              int n_on = 0;
+              for (int v = 0; v < 4; ++v) {
+                const Classification& pc = out.point_on[q.nodes[v]];
+                n_on += pc.dim == 2 && pc.id == s;
+              }
+              if (n_on > most) most = n_on, q.surface = SurfaceId(s);
+            }
+          }
           out.boundary.push_back(q);
         }
     }
