@@ -1,7 +1,7 @@
-// The MAMBO journal of issue 9 (tests/e2e/mambo/S7.jsonl), run at the paper's tet count through a
-// Session as `dualblock run` does (about 10 s on 2 cores). No MAMBO journal blocks yet (docs/mambo.md):
-// this test pins what S7 reaches — a valid dual structure — and the block extraction's outcome: either
-// conforming blocks and a hex mesh without inverted cells, or the documented failure at a dual node.
+// The MAMBO journals of issue 9 (tests/e2e/mambo), run through a Session as `dualblock run` does.
+// S7 blocks (docs/mambo.md): its journal runs at the paper's tet count (about 6 s on 2 cores) and this
+// test pins the facts of the result: valid, every sheet closed, conforming blocks, a hex mesh without
+// inverted cells. The other journals do not block yet and are not run here.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -16,7 +16,7 @@ namespace {
 
 const std::filesystem::path kMamboJournals = std::filesystem::path(DUALBLOCK_TEST_DATA_DIR) / ".." / "e2e" / "mambo";
 
-TEST(MamboJournals, S7GivesAValidDualStructureAndBlocksOrTheKnownDualNodeFailure) {
+TEST(MamboJournals, S7BlocksWith36ConformingBlocksAndNoInvertedHex) {
   const auto model = std::filesystem::path(DUALBLOCK_SHARED_DIR) / "models" / "mambo" / "Simple" / "S7.step";
   if (!std::filesystem::exists(model)) GTEST_SKIP() << "no " << model;
   Session session;
@@ -33,41 +33,29 @@ TEST(MamboJournals, S7GivesAValidDualStructureAndBlocksOrTheKnownDualNodeFailure
   EXPECT_EQ(r.at("singularity").at("points_interior"), 0);
   EXPECT_EQ(r.at("singularity").at("points_boundary"), 0);
 
-  // Both holes' boundary sheets close (the lug's only with the frame's tau 16); the tube's outer column
-  // (sheet 10) and the horizontal sheet between the O-grids (11) stop on singular lines.
+  // 15 sheets, all closed: the tube hole's boundary sheet first, then field sheets.
   const json& sheets = r.at("sheets");
-  ASSERT_EQ(sheets.size(), 14u);
-  for (const json& s : sheets) {
-    const int id = s.at("id");
-    if (id == 10 || id == 11) {
-      EXPECT_EQ(s.at("status"), "stopped") << "sheet " << id;
-      bool on_line = false;
-      for (const json& stop : s.at("stops")) on_line |= stop.at("reason") == "singular_line";
-      EXPECT_TRUE(on_line) << "sheet " << id;
-    } else {
-      EXPECT_EQ(s.at("status"), "closed") << "sheet " << id;
-    }
-  }
+  ASSERT_EQ(sheets.size(), 15u);
+  for (const json& s : sheets) EXPECT_EQ(s.at("status"), "closed") << "sheet " << s.at("id");
   EXPECT_EQ(sheets[0].at("kind"), "boundary");
-  EXPECT_EQ(sheets[1].at("kind"), "boundary");
 
   EXPECT_EQ(r.at("validity").at("valid"), true);
   EXPECT_TRUE(r.at("validity").at("violations").empty());
-  EXPECT_GT(r.at("validity").at("dual_nodes").get<int>(), 0);
+  EXPECT_EQ(r.at("validity").at("dual_zones"), 88);
+  EXPECT_EQ(r.at("validity").at("dual_nodes"), 36);
 
-  const Status blocks = session.execute(json{{"cmd", "blocks"}}, kMamboJournals);
-  if (blocks.ok()) {
-    const json b = session.report().at("blocks");
-    EXPECT_EQ(b.at("conforming"), true);
-    EXPECT_GT(b.at("count").get<int>(), 0);
-    const Status hex = session.execute(json{{"cmd", "hex"}, {"cells", 2}}, kMamboJournals);
-    ASSERT_TRUE(hex.ok()) << hex.error().message;
-    EXPECT_EQ(session.report().at("hex").at("inverted"), 0);
-  } else {
-    // The documented blocker: a dual node where the tube hole's boundary sheet runs within an edge of
-    // the hole and the three sheets do not cross cleanly.
-    EXPECT_NE(blocks.error().message.find("do not cross cleanly"), std::string::npos) << blocks.error().message;
-  }
+  const json& b = r.at("blocks");
+  EXPECT_EQ(b.at("count"), 36);
+  EXPECT_EQ(b.at("conforming"), true) << b.at("problems").dump();
+  EXPECT_GT(b.at("min_corner_jacobian").get<double>(), 0);
+
+  const json& h = r.at("hex");
+  EXPECT_EQ(h.at("blocks"), 36);
+  EXPECT_EQ(h.at("cells"), 36 * 27);
+  EXPECT_EQ(h.at("inverted"), 0);
+  EXPECT_EQ(h.at("degenerate"), 0);
+  EXPECT_GT(h.at("min_scaled_jacobian").get<double>(), 0.1);
+  EXPECT_LT(h.at("max_boundary_distance").get<double>(), 1e-6);
 }
 
 }  // namespace
