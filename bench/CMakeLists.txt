@@ -27,3 +27,8 @@ if(DUALBLOCK_BUILD_TESTS)
   add_test(NAME bench_table21_smoke COMMAND bench_table21 --smoke)
   set_tests_properties(bench_table21_smoke PROPERTIES TIMEOUT 120)
 endif()
+
+# Validity check and block extraction on S7 with its blocking journal, 134k and 350k tets.
+add_executable(bench_blocks blocks_bench.cpp)
+target_link_libraries(bench_blocks PRIVATE dualblock_core)
+target_compile_definitions(bench_blocks PRIVATE DUALBLOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
