@@ -156,16 +156,19 @@ ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry
   // Two sheets within one edge of each other: they cut the same edges, so no vertex lies between
   // them and the zone they should bound has no place in the mesh. Crossing sheets share only the
   // few edges along their crossing line.
-  std::map<std::uint32_t, std::vector<std::uint32_t>> sheets_of_edge;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> edge_sheet;  // (edge, sheet id), one per cut
   for (const SheetRef& ref : sheets)
-    for (const EdgeCut& c : ref.sheet->cuts) {
-      auto& list = sheets_of_edge[c.edge.value];
-      if (list.empty() || list.back() != ref.id) list.push_back(ref.id);
-    }
+    for (const EdgeCut& c : ref.sheet->cuts) edge_sheet.emplace_back(c.edge.value, ref.id);
+  std::sort(edge_sheet.begin(), edge_sheet.end());
+  edge_sheet.erase(std::unique(edge_sheet.begin(), edge_sheet.end()), edge_sheet.end());
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::size_t> shared;
-  for (const auto& [edge, ids] : sheets_of_edge)
-    for (std::size_t i = 0; i < ids.size(); ++i)
-      for (std::size_t j = i + 1; j < ids.size(); ++j) ++shared[{std::min(ids[i], ids[j]), std::max(ids[i], ids[j])}];
+  for (std::size_t b = 0; b < edge_sheet.size();) {
+    std::size_t e = b + 1;
+    while (e < edge_sheet.size() && edge_sheet[e].first == edge_sheet[b].first) ++e;
+    for (std::size_t i = b; i < e; ++i)
+      for (std::size_t j = i + 1; j < e; ++j) ++shared[{edge_sheet[i].second, edge_sheet[j].second}];
+    b = e;
+  }
   std::map<std::uint32_t, const SheetRef*> by_id;
   for (const SheetRef& ref : sheets) by_id[ref.id] = &ref;
   for (const auto& [pair, count] : shared) {
