@@ -198,6 +198,7 @@ nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets) {
                     {"stops", stops},
                     {"self_intersections", s.sheet->self_intersections},
                     {"time_ms", 1000 * s.sheet->seconds}});
+    if (s.sheet->kind == SheetKind::boundary) list.back()["offset"] = s.sheet->boundary_offset;
   }
   return list;
 }

@@ -219,14 +219,19 @@ Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryMode
     } else {
       std::sort(close_lines.begin(), close_lines.end());
       close_lines.erase(std::unique(close_lines.begin(), close_lines.end()), close_lines.end());
+      // Only where the line hugs the surface (a tet within reach): farther on, the line may leave
+      // the surface, and the sheet must not follow it out.
       double line_far = 0;
       for (std::uint32_t t = 0; t < mesh.num_tets(); ++t) {
         const std::uint32_t line = singularities.tet_line[t];
         if (line == UINT32_MAX || !std::binary_search(close_lines.begin(), close_lines.end(), line)) continue;
+        double near = std::numeric_limits<double>::infinity(), far = 0;
         for (VertexId v : mesh.tet_vertices(TetId(t))) {
           const double d = layer.distance[v.index()];
-          if (std::isfinite(d) && d < 4 * layer.offset) line_far = std::max(line_far, d);
+          near = std::min(near, d);
+          if (std::isfinite(d)) far = std::max(far, d);
         }
+        if (near < reach) line_far = std::max(line_far, far);
       }
       layer.offset = std::max(layer.offset, line_far + options.boundary_offset_min_edges * h);
     }
@@ -269,6 +274,7 @@ Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryMode
   spec.layer = &layer;
   DualSheet sheet = sheet_detail::run_trace(mesh, field, singularities, options, spec);
   orient_by_level_set(mesh, layer, sheet);
+  sheet.boundary_offset = layer.offset;
   return sheet;
 }
 

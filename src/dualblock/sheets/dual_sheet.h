@@ -122,6 +122,7 @@ struct DualSheet {
   std::size_t snapped_cuts = 0;        // cuts through a vertex resolved by the symbolic perturbation
   std::size_t face_traces = 0;         // Runge-Kutta face traces (Algorithm 2) run
   std::size_t trace_steps = 0;         // their Runge-Kutta steps
+  double boundary_offset = 0;          // boundary sheets: the level set's distance to the surfaces
   std::size_t trace_fallbacks = 0;     // traces that failed (sheet tangent to the face, path turning back):
                                        // the cut then follows the local plane of the cut it started from
   // Display surface: one point per edge cut (shared between adjacent tets, so it is watertight
