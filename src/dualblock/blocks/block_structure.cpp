@@ -200,6 +200,13 @@ bool piece_plane(const TetMesh& mesh, const DualSheet& sheet, TetId t, std::uint
   return true;
 }
 
+template <std::size_t N>
+Vec3 nodes_centre(const BlockStructure& blocks, const std::array<std::uint32_t, N>& nodes) {
+  Vec3 sum{0, 0, 0};
+  for (std::uint32_t n : nodes) sum = sum + blocks.nodes[n].position;
+  return (1.0 / static_cast<double>(N)) * sum;
+}
+
 }  // namespace
 
 double hex_min_scaled_jacobian(const std::array<Vec3, 8>& p) {
@@ -355,8 +362,9 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
         if (face.blocks[1] == UINT32_MAX)
           face.blocks[1] = b;
         else
-          out.conformity_problems.push_back(fmt::format("block face ({}, {}, {}, {}) is shared by more than two blocks",
-                                                        nodes[0], nodes[1], nodes[2], nodes[3]));
+          out.conformity_problems.push_back(fmt::format("block face ({}, {}, {}, {}) at {} is shared by more than two blocks",
+                                                        nodes[0], nodes[1], nodes[2], nodes[3],
+                                                        point_text(nodes_centre(out, nodes))));
       }
     }
     for (const auto& e : kHexEdges) {
@@ -382,8 +390,9 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
       face.surfaces = group;
     } else {
       out.conformity_problems.push_back(fmt::format(
-          "block face ({}, {}, {}, {}) of block {} bounds only one block but lies on no surface: the blocks leave a gap",
-          face.nodes[0], face.nodes[1], face.nodes[2], face.nodes[3], face.blocks[0]));
+          "block face ({}, {}, {}, {}) of block {} at {} bounds only one block but lies on no surface: the blocks leave "
+          "a gap",
+          face.nodes[0], face.nodes[1], face.nodes[2], face.nodes[3], face.blocks[0], point_text(nodes_centre(out, face.nodes))));
     }
   }
   // Edges: on a curve both ends share; else on the surface of a boundary face holding them; else interior.
@@ -426,8 +435,9 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
   for (const Block& b : out.blocks) out.min_corner_jacobian = std::min(out.min_corner_jacobian, b.min_corner_jacobian);
   for (const Block& b : out.blocks)
     if (b.min_corner_jacobian <= 0)
-      out.conformity_problems.push_back(fmt::format("block {} (dual node {}) is inverted: min corner scaled Jacobian {:.3g}",
-                                                    &b - out.blocks.data(), b.dual_node, b.min_corner_jacobian));
+      out.conformity_problems.push_back(fmt::format("block {} (dual node {} at {}) is inverted: min corner scaled Jacobian {:.3g}",
+                                                    &b - out.blocks.data(), b.dual_node,
+                                                    point_text(dual.nodes[b.dual_node].centre), b.min_corner_jacobian));
   out.conforming = out.conformity_problems.empty();
   return out;
 }

@@ -1,5 +1,6 @@
 #include "dualblock/session/report.h"
 
+#include <algorithm>
 #include <limits>
 
 #include <fmt/format.h>
@@ -317,6 +318,21 @@ std::string format_model_report(const nlohmann::json& r) {
 
 nlohmann::json hex_report(const HexStage& hex) {
   const HexQuality& q = hex.quality;
+  // The ten worst hexes, where they are: what to look at first (inverted ones included).
+  std::vector<std::uint32_t> order(q.scaled_jacobian.size());
+  for (std::uint32_t h = 0; h < order.size(); ++h) order[h] = h;
+  const std::size_t shown = std::min<std::size_t>(10, order.size());
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(shown), order.end(),
+                    [&](std::uint32_t a, std::uint32_t b) {
+                      return std::make_pair(q.scaled_jacobian[a], a) < std::make_pair(q.scaled_jacobian[b], b);
+                    });
+  nlohmann::json worst = nlohmann::json::array();
+  for (std::size_t k = 0; k < shown; ++k) {
+    const std::uint32_t h = order[k];
+    Vec3 c{0, 0, 0};
+    for (std::uint32_t v : hex.mesh.hexes[h]) c = c + 0.125 * hex.mesh.points[v];
+    worst.push_back({{"hex", h}, {"block", hex.mesh.hex_block[h]}, {"scaled_jacobian", q.scaled_jacobian[h]}, {"at", {c[0], c[1], c[2]}}});
+  }
   nlohmann::json counts = nlohmann::json::array();
   for (std::uint32_t c : q.histogram) counts.push_back(c);
   return {{"cells", hex.mesh.hexes.size()},
@@ -329,7 +345,8 @@ nlohmann::json hex_report(const HexStage& hex) {
           {"degenerate", q.degenerate},
           {"histogram", {{"bins", kQualityHistogramBins}, {"lo", -1.0}, {"hi", 1.0}, {"counts", counts}}},
           {"max_boundary_distance", q.max_boundary_distance},
-          {"smoothed", hex.options.smooth}};
+          {"smoothed", hex.options.smooth},
+          {"worst", worst}};
 }
 
 }  // namespace dualblock

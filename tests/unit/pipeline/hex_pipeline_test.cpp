@@ -72,6 +72,12 @@ TEST(HexPipeline, TheDemoJournalGivesAValidHexMesh) {
   ASSERT_NE(session.hex(), nullptr);
   const HexStage& hex = *session.hex();
   EXPECT_EQ(hex.quality.inverted, 0u);
+  // The report points at the worst hexes, worst first.
+  const json& worst = r.at("hex").at("worst");
+  ASSERT_EQ(worst.size(), 10u);
+  EXPECT_DOUBLE_EQ(worst[0].at("scaled_jacobian").get<double>(), hex.quality.min_scaled_jacobian);
+  for (std::size_t k = 1; k < worst.size(); ++k)
+    EXPECT_LE(worst[k - 1].at("scaled_jacobian").get<double>(), worst[k].at("scaled_jacobian").get<double>());
   EXPECT_GT(hex.quality.min_scaled_jacobian, 0.3);
   EXPECT_LT(hex.quality.max_boundary_distance, 1e-6 * 4.0);  // of the part's size (4)
   const BoundaryProjector projector(session.model()->mesh, session.model()->geometry);
