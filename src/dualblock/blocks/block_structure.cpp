@@ -1,6 +1,8 @@
 #include "dualblock/blocks/block_structure.h"
 
 #include <algorithm>
+#include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 
@@ -54,8 +56,15 @@ std::vector<std::uint32_t> intersect(const std::vector<std::uint32_t>& a, const 
 // it, a round top and the flat faces it continues): the face lies across the tangent join. The
 // group's surfaces that its nodes lie on, sorted; empty when there is no such group (the face then
 // leaves a gap).
+// When the group's surfaces are joined only through other surfaces of the component (a fillet split
+// in two patches, the face's nodes on the outer ones), those are added, provided the surface turns
+// by less than kMaxTurnDeg across the face (normals at its nodes): two planes tangent to opposite
+// sides of a tube are joined through the tube, and a face from one to the other folds.
+constexpr double kMaxTurnDeg = 100.0;
+
 std::vector<std::uint32_t> smooth_group(const GeometryModel& geometry, const std::vector<PrimalNode>& nodes,
-                                        const std::array<std::uint32_t, 4>& face_nodes) {
+                                        const std::array<std::uint32_t, 4>& face_nodes,
+                                        const std::function<Vec3(std::uint32_t node)>& normal_at) {
   // Smooth components of the surfaces (union-find).
   std::vector<std::uint32_t> parent(geometry.surfaces.size());
   for (std::uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
@@ -107,7 +116,42 @@ std::vector<std::uint32_t> smooth_group(const GeometryModel& geometry, const std
           }
       }
     }
-    if (reached.size() == group.size()) best = group;
+    if (reached.size() == group.size()) {
+      best = group;
+      continue;
+    }
+    // Through the rest of the component: breadth-first over smooth curves from the first surface,
+    // then the surfaces on the paths to the others.
+    std::map<std::uint32_t, std::uint32_t> from{{group.front(), group.front()}};
+    std::vector<std::uint32_t> queue{group.front()};
+    for (std::size_t head = 0; head < queue.size(); ++head)
+      for (const GeomCurve& curve : geometry.curves) {
+        if (curve.kind != CurveKind::smooth) continue;
+        const bool touches = std::any_of(curve.surfaces.begin(), curve.surfaces.end(),
+                                         [&](SurfaceId x) { return x.value == queue[head]; });
+        if (!touches) continue;
+        for (SurfaceId b : curve.surfaces)
+          if (from.emplace(b.value, queue[head]).second) queue.push_back(b.value);
+      }
+    std::vector<std::uint32_t> extended = group;
+    bool joined = true;
+    for (std::uint32_t member : group) {
+      if (!from.count(member)) {
+        joined = false;
+        break;
+      }
+      for (std::uint32_t x = member; x != group.front(); x = from.at(x)) extended.push_back(x);
+    }
+    if (!joined || !normal_at) continue;
+    const double min_dot = std::cos(kMaxTurnDeg * std::acos(-1.0) / 180.0);
+    bool flat_enough = true;
+    for (int i = 0; i < 4 && flat_enough; ++i)
+      for (int j = i + 1; j < 4; ++j)
+        if (dot(normal_at(face_nodes[i]), normal_at(face_nodes[j])) < min_dot) flat_enough = false;
+    if (!flat_enough) continue;
+    std::sort(extended.begin(), extended.end());
+    extended.erase(std::unique(extended.begin(), extended.end()), extended.end());
+    if (best.empty() || extended.size() < best.size()) best = extended;
   }
   return best;
 }
@@ -373,6 +417,13 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
     }
   }
 
+  // The outer normal of the boundary at a primal node (the nearest boundary face's).
+  const std::function<Vec3(std::uint32_t)> boundary_normal = [&](std::uint32_t node) {
+    const BoundaryProjectionResult nearest = projector.project_on_boundary(out.nodes[node].position);
+    if (!nearest.face.valid()) return Vec3{0, 0, 0};
+    const Vec3 n = mesh.boundary_face_normal(nearest.face);
+    return norm(n) > 0 ? (1.0 / norm(n)) * n : n;
+  };
   std::vector<std::uint32_t> s0, c0, s1, c1;
   for (BlockFace& face : out.faces) {
     face.on = Classification{3, 0};
@@ -385,7 +436,7 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
     if (common.size() >= 1) {
       face.on = Classification{2, common.front()};
       face.surfaces = {common.front()};
-    } else if (const auto group = smooth_group(geometry, out.nodes, face.nodes); !group.empty()) {
+    } else if (const auto group = smooth_group(geometry, out.nodes, face.nodes, boundary_normal); !group.empty()) {
       face.on = Classification{2, group.front()};
       face.surfaces = group;
     } else {
