@@ -64,7 +64,7 @@ ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry
     return points;
   };
 
-  std::vector<Violation> by_rule[8];
+  std::vector<Violation> by_rule[9];
   for (std::uint32_t z = 0; z < dual.zones.size(); ++z) {
     const DualZone& zone = dual.zones[z];
     if (zone.boundary()) {
@@ -181,6 +181,23 @@ ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry
                             "cuts are cut by both): no mesh vertex lies between them; remove one or move it",
                             pair.first, pair.second, count, smaller);
     by_rule[7].push_back(std::move(v));
+  }
+
+  // A sheet that stops inside the part: the sheets of a hex mesh close or end on the boundary, so the
+  // zones around its open edge cannot make blocks (a boundary sheet leaving its layer at a sharp curve
+  // is not a stop of this kind).
+  for (const SheetRef& ref : sheets) {
+    std::vector<const SheetStop*> stops;
+    for (const SheetStop& stop : ref.sheet->stops)
+      if (stop.reason != SheetStop::Reason::boundary_layer_end) stops.push_back(&stop);
+    if (stops.empty()) continue;
+    Violation v{8, "", {}, {{"sheet", ref.id}}, stops.front()->at};
+    v.message = fmt::format("sheet {} ends inside the part ({}{}): a sheet must close or end on the boundary; remove it "
+                            "or pick it where it does not meet a singularity",
+                            ref.id, stops.front()->message,
+                            stops.size() > 1 ? fmt::format(", and {} more stop{}", stops.size() - 1, stops.size() > 2 ? "s" : "")
+                                             : std::string());
+    by_rule[8].push_back(std::move(v));
   }
 
   for (auto& rule : by_rule)

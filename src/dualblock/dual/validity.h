@@ -19,7 +19,7 @@ struct EntityRef {
 
 struct Violation {
   int rule = 0;  // 1..5; 6: a zone touching no sheet; 7: a sheet bounding no zone on one side, or two sheets
-                 // with no mesh vertex between them
+                 // with no mesh vertex between them; 8: a sheet that ends inside the part
   std::string message;
   std::vector<std::uint32_t> zones;
   std::vector<EntityRef> entities;

@@ -1,7 +1,8 @@
 // The MAMBO journals of issue 9 (tests/e2e/mambo), run through a Session as `dualblock run` does.
 // S7 blocks (docs/mambo.md): its journal runs at the paper's tet count (about 6 s on 2 cores) and this
 // test pins the facts of the result: valid, every sheet closed, conforming blocks, a hex mesh without
-// inverted cells. The other journals do not block yet and are not run here.
+// inverted cells. S40 (about 25 s at its 404k tets) likewise. The other journals do not block yet and
+// are not run here.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -56,6 +57,27 @@ TEST(MamboJournals, S7BlocksWith36ConformingBlocksAndNoInvertedHex) {
   EXPECT_EQ(h.at("degenerate"), 0);
   EXPECT_GT(h.at("min_scaled_jacobian").get<double>(), 0.1);
   EXPECT_LT(h.at("max_boundary_distance").get<double>(), 1e-6);
+}
+
+TEST(MamboJournals, S40BlocksWith49ConformingBlocksAndNoInvertedHex) {
+  const auto model = std::filesystem::path(DUALBLOCK_SHARED_DIR) / "models" / "mambo" / "Simple" / "S40.step";
+  ASSERT_TRUE(std::filesystem::exists(model)) << model;
+  Session session;
+  const JournalRunResult result = run_journal(session, kMamboJournals / "S40.jsonl");
+  ASSERT_TRUE(result.status.ok()) << result.status.error().message;
+  const json r = session.report();
+  EXPECT_GT(r.at("mesh").at("tets").get<double>(), 0.9 * 414542);
+  EXPECT_EQ(r.at("singularity").at("points_interior"), 0);
+  ASSERT_EQ(r.at("sheets").size(), 22u);
+  for (const json& s : r.at("sheets")) EXPECT_EQ(s.at("status"), "closed") << s.at("id");
+  EXPECT_EQ(r.at("validity").at("valid"), true);
+  EXPECT_EQ(r.at("validity").at("dual_zones"), 138);
+  EXPECT_EQ(r.at("blocks").at("count"), 49);
+  EXPECT_EQ(r.at("blocks").at("conforming"), true) << r.at("blocks").at("problems").dump();
+  EXPECT_EQ(r.at("hex").at("cells"), 49 * 27);
+  EXPECT_EQ(r.at("hex").at("inverted"), 0);
+  EXPECT_EQ(r.at("hex").at("degenerate"), 0);
+  EXPECT_GT(r.at("hex").at("min_scaled_jacobian").get<double>(), 0.1);
 }
 
 }  // namespace

@@ -115,6 +115,28 @@ TEST(Journals, CylinderOGridGivesFiveConformingBlocks) {
   EXPECT_EQ(distinct.size(), 5u);
 }
 
+TEST(Journals, ASheetStoppedAtASingularLineBreaksRuleEight) {
+  Session session;
+  const auto cylinder = std::filesystem::path(DUALBLOCK_SHARED_DIR) / "models" / "hexme" / "s15o_cylinder.stp";
+  ASSERT_TRUE(session.execute(json{{"cmd", "load"}, {"path", cylinder.string()}, {"tets", 30000}}, ".").ok());
+  ASSERT_TRUE(session.execute(json{{"cmd", "frame"}}, ".").ok());
+  // The plane x + y = 8 runs into the valence-3 lines at (8, 0) and (0, 8): the sheet stops there.
+  ASSERT_TRUE(session.execute(json{{"cmd", "sheet"}, {"at", {4.1, 4, 15.2}}, {"dir", {1, 1, 0}}}, ".").ok());
+  ASSERT_TRUE(session.execute(json{{"cmd", "check"}}, ".").ok());
+  const json r = session.report();
+  ASSERT_EQ(r.at("sheets")[0].at("status"), "stopped");
+  std::size_t found = 0;
+  for (const json& v : r.at("validity").at("violations"))
+    if (v.at("rule") == 8) {
+      ++found;
+      EXPECT_EQ(v.at("entities")[0].at("id"), 1);
+      const std::string message = v.at("message");
+      EXPECT_NE(message.find("sheet 1 ends inside the part (front stopped at singular line"), std::string::npos) << message;
+    }
+  EXPECT_EQ(found, 1u);
+  EXPECT_EQ(r.at("validity").at("valid"), false);
+}
+
 TEST(Journals, ZonesCrossedByTwoLinesBreakRuleFive) {
   const json r = run("cylinder_rule5.jsonl");
   EXPECT_EQ(r.at("singularity").at("lines"), 4);
