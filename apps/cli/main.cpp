@@ -387,6 +387,13 @@ int main(int argc, char** argv) {
       }
       const fs::path work = serve_options.work_dir.empty() ? fs::current_path() : serve_options.work_dir;
       if (journal_path.is_relative()) journal_path = work / journal_path;
+      // A journal is never appended to another session's, and an unwritable one is told now, not at
+      // the first command.
+      if (fs::exists(journal_path))
+        return report_error({ErrorKind::usage, fmt::format("{}: the journal exists; give another --journal (serve {} "
+                                                           "replays it first)",
+                                                           journal_path.string(), journal_path.string())});
+      if (auto ok = write_file_atomically(journal_path, ""); !ok) return report_error(ok.error());
       serve_options.session.journal_path = journal_path;
       if (!common.quiet)
         std::cerr << "journal: " << journal_path.string() << " (resume with dualblock run " << journal_path.string()

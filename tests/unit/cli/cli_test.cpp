@@ -86,6 +86,20 @@ TEST(Cli, InfoListsTheGeometricEntities) {
   EXPECT_NEAR(area, 2 * (2 + 2 + 1), 1e-9);
 }
 
+TEST(Cli, ServeRefusesAJournalItCannotOwn) {
+  dualblock::testing::TempDir dir;
+  const auto taken = dir.write("taken.jsonl", "{\"cmd\":\"undo\"}\n");
+  const CliRun exists = run_cli("serve --port 0 --dir " + dir.path().string() + " --journal " + taken.string());
+  EXPECT_EQ(exists.code, 2);
+  EXPECT_TRUE(contains(exists.output, "taken.jsonl: the journal exists")) << exists.output;
+  const CliRun unwritable =
+      run_cli("serve --port 0 --dir " + dir.path().string() + " --journal " + (dir.path() / "no" / "j.jsonl").string());
+  EXPECT_EQ(unwritable.code, 3);
+  EXPECT_TRUE(contains(unwritable.output, "j.jsonl: cannot write")) << unwritable.output;
+  std::ifstream in(taken);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "{\"cmd\":\"undo\"}\n");  // untouched
+}
+
 TEST(Cli, RunReportsTheFailingLine) {
   dualblock::testing::TempDir dir;
   dir.write("cube.geo", "SetFactory(\"OpenCASCADE\");\nBox(1) = {0,0,0,1,1,1};\n");
