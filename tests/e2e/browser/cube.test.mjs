@@ -1,37 +1,16 @@
 // The cube through the clipping plane: three sheets picked inside, check, blocks (exploded), hex.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import fs from 'node:fs';
-import path from 'node:path';
-import { root, startServer, launch, tempDir, decodePng, imageStats, changedPixels } from './harness.mjs';
+import { openUi, changedPixels } from './harness.mjs';
 
-let server, browser, page, dir, shots;
-const idle = () => page.waitForFunction(() => window.dualblock.ready && !window.dualblock.busy, null, { timeout: 120000 });
-async function viewShot(name) {
-  const file = path.join(shots, `${name}.png`);
-  await page.locator('#view').screenshot({ path: file });
-  const png = decodePng(fs.readFileSync(file));
-  return { file, png, stats: imageStats(png) };
-}
+let ui, page, idle, viewShot;
 
 before(async () => {
-  dir = tempDir('ui-cube');
-  shots = path.join(dir, 'screenshots');
-  fs.mkdirSync(shots);
-  fs.copyFileSync(path.join(root, 'tests/data/models/cube.geo'), path.join(dir, 'cube.geo'));
-  server = await startServer(dir);
-  browser = await launch();
-  page = await browser.newPage({ viewport: { width: 1200, height: 800 } });
-  page.on('pageerror', (e) => console.error('page error:', e.message));
-  await page.goto(server.url);
-  await page.waitForFunction(() => window.dualblock?.ready === true, null, { timeout: 30000 });
+  ui = await openUi('ui-cube', ['tests/data/models/cube.geo']);
+  ({ page, idle, viewShot } = ui);
 });
 
-after(async () => {
-  await browser?.close();
-  server?.stop();
-  console.log(`screenshots in ${shots}`);
-});
+after(async () => ui?.close());
 
 test('cube: picks on the clipping plane, check, blocks, exploded view, hex', async (t) => {
   await page.fill('#demo-tets', '6000');

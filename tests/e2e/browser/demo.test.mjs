@@ -3,41 +3,16 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { startServer, launch, tempDir, decodePng, imageStats, changedPixels, runCli, stableReport } from './harness.mjs';
+import { openUi, changedPixels, runCli, stableReport } from './harness.mjs';
 
-let server, browser, page, dir, shots;
-const idle = () => page.waitForFunction(() => window.dualblock.ready && !window.dualblock.busy, null, { timeout: 120000 });
-async function shot(name) {
-  const file = path.join(shots, `${name}.png`);
-  await page.screenshot({ path: file });
-  const png = decodePng(fs.readFileSync(file));
-  return { file, png, stats: imageStats(png) };
-}
-// The 3D view alone (the panel would dominate the statistics).
-async function viewShot(name) {
-  const file = path.join(shots, `${name}.png`);
-  await page.locator('#view').screenshot({ path: file });
-  const png = decodePng(fs.readFileSync(file));
-  return { file, png, stats: imageStats(png) };
-}
+let ui, page, idle, viewShot, dir;
 
 before(async () => {
-  dir = tempDir('ui-demo');
-  shots = path.join(dir, 'screenshots');
-  fs.mkdirSync(shots);
-  server = await startServer(dir);
-  browser = await launch();
-  page = await browser.newPage({ viewport: { width: 1200, height: 800 } });
-  page.on('pageerror', (e) => console.error('page error:', e.message));
-  await page.goto(server.url);
-  await page.waitForFunction(() => window.dualblock?.ready === true, null, { timeout: 30000 });
+  ui = await openUi('ui-demo');
+  ({ page, idle, viewShot, dir } = ui);
 });
 
-after(async () => {
-  await browser?.close();
-  server?.stop();
-  console.log(`screenshots in ${shots}`);
-});
+after(async () => ui?.close());
 
 test('demo part: pick, preview, accept, undo, redo, check, blocks, journal', async () => {
   await page.fill('#demo-tets', '8000');
@@ -138,6 +113,6 @@ test('demo part: pick, preview, accept, undo, redo, check, blocks, journal', asy
   const run = runCli(['-q', 'run', journal, '--json'], dir);
   assert.equal(run.status, 0, run.stderr);
   const replayed = JSON.parse(run.stdout);
-  const served = await (await fetch(server.url + 'api/report')).json();
+  const served = await (await fetch(ui.server.url + 'api/report')).json();
   assert.deepEqual(stableReport(replayed), stableReport(served));
 });

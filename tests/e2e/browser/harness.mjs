@@ -123,3 +123,34 @@ export function stableReport(report) {
   for (const s of r.sheets ?? []) delete s.time_ms;
   return r;
 }
+
+// One UI session for a test file: a server in a fresh folder (with `files` copied in from the
+// project), Chromium on its page, and screenshot helpers. Call `close()` in `after`.
+export async function openUi(name, files = []) {
+  const dir = tempDir(name);
+  const shots = path.join(dir, 'screenshots');
+  fs.mkdirSync(shots);
+  for (const f of files) fs.copyFileSync(path.join(root, f), path.join(dir, path.basename(f)));
+  const server = await startServer(dir);
+  const browser = await launch();
+  const page = await browser.newPage({ viewport: { width: 1200, height: 800 } });
+  page.on('pageerror', (e) => console.error('page error:', e.message));
+  await page.goto(server.url);
+  await page.waitForFunction(() => window.dualblock?.ready === true, null, { timeout: 30000 });
+  const capture = async (file, target) => {
+    await target.screenshot({ path: file });
+    const png = decodePng(fs.readFileSync(file));
+    return { file, png, stats: imageStats(png) };
+  };
+  return {
+    dir, shots, server, browser, page,
+    idle: () => page.waitForFunction(() => window.dualblock.ready && !window.dualblock.busy, null, { timeout: 120000 }),
+    // The 3D view alone (the panel would dominate the statistics).
+    viewShot: (shotName) => capture(path.join(shots, `${shotName}.png`), page.locator('#view')),
+    close: async () => {
+      await browser?.close();
+      server?.stop();
+      console.log(`screenshots in ${shots}`);
+    },
+  };
+}
