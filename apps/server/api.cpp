@@ -272,16 +272,7 @@ ApiResponse Api::pick(const json& body) {
   result["edge_length"] = edge;
   const FrameStage* frames = session_->frames();
   if (frames) {
-    std::array<double, 4> w;
-    const double vol = signed_tet_volume(x[0], x[1], x[2], x[3]);
-    double sum = 0;
-    for (int i = 0; i < 4; ++i) {
-      auto y = x;
-      y[i] = point;
-      w[i] = std::max(0.0, signed_tet_volume(y[0], y[1], y[2], y[3]) / vol);
-      sum += w[i];
-    }
-    for (double& wi : w) wi = sum > 0 ? wi / sum : 0.25;
+    const std::array<double, 4> w = interpolation_weights(mesh, tet, point);
     std::array<Eigen::Quaterniond, 4> q;
     for (int i = 0; i < 4; ++i) q[i] = frames->field.rotations[v[i].index()];
     const Eigen::Matrix3d m = interpolate_frames(q, w).toRotationMatrix();

@@ -393,17 +393,33 @@ std::array<double, 6> TetMesh::bounding_box() const { return bbox_; }
 
 double TetMesh::total_volume() const { return total_volume_; }
 
-double min_barycentric(const TetMesh& mesh, TetId t, const Vec3& p) {
+std::array<double, 4> barycentric(const TetMesh& mesh, TetId t, const Vec3& p) {
   std::array<Vec3, 4> x;
   for (int i = 0; i < 4; ++i) x[i] = mesh.point(mesh.tet_vertex(t, i));
   const double vol = signed_tet_volume(x[0], x[1], x[2], x[3]);
-  double m = 1e300;
+  std::array<double, 4> w{};
   for (int i = 0; i < 4; ++i) {
     auto y = x;
     y[i] = p;
-    m = std::min(m, signed_tet_volume(y[0], y[1], y[2], y[3]) / vol);
+    w[i] = signed_tet_volume(y[0], y[1], y[2], y[3]) / vol;
   }
-  return m;
+  return w;
+}
+
+double min_barycentric(const TetMesh& mesh, TetId t, const Vec3& p) {
+  const auto w = barycentric(mesh, t, p);
+  return *std::min_element(w.begin(), w.end());
+}
+
+std::array<double, 4> interpolation_weights(const TetMesh& mesh, TetId t, const Vec3& p) {
+  auto w = barycentric(mesh, t, p);
+  double sum = 0;
+  for (double& wi : w) {
+    wi = std::isfinite(wi) ? std::max(0.0, wi) : 0.0;
+    sum += wi;
+  }
+  for (double& wi : w) wi = sum > 0 ? wi / sum : 0.25;
+  return w;
 }
 
 }  // namespace dualblock

@@ -118,8 +118,13 @@ class TetMesh {
   double total_volume_ = 0;
 };
 
+// Barycentric coordinates of p in tet t (summing to 1; negative outside). O(1).
+std::array<double, 4> barycentric(const TetMesh& mesh, TetId t, const Vec3& p);
 // Smallest barycentric coordinate of p in tet t: >= 0 inside (or on) the tet. O(1).
 double min_barycentric(const TetMesh& mesh, TetId t, const Vec3& p);
+// Interpolation weights of p in tet t: the barycentric coordinates clamped at 0 and renormalised
+// (a point just outside gets the weights of the nearest part of the tet; all 0.25 if degenerate). O(1).
+std::array<double, 4> interpolation_weights(const TetMesh& mesh, TetId t, const Vec3& p);
 
 struct TetMeshBuildResult {
   TetMesh mesh;

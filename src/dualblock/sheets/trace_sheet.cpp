@@ -276,20 +276,7 @@ void Engine::cut_first_tet(const StartSpec& start) {
   std::array<Quat, 4> q;
   for (int i = 0; i < 4; ++i) q[i] = field_.rotations[v[i].index()];
   std::array<double, 4> w{0.25, 0.25, 0.25, 0.25};
-  if (!start.at_centre) {
-    const Vec3& p = start.point;
-    std::array<Vec3, 4> x;
-    for (int i = 0; i < 4; ++i) x[i] = mesh_.point(v[i]);
-    const double vol = signed_tet_volume(x[0], x[1], x[2], x[3]);
-    double sum = 0;
-    for (int i = 0; i < 4; ++i) {
-      auto y = x;
-      y[i] = p;
-      w[i] = std::max(0.0, signed_tet_volume(y[0], y[1], y[2], y[3]) / vol);
-      sum += w[i];
-    }
-    for (double& wi : w) wi = sum > 0 ? wi / sum : 0.25;
-  }
+  if (!start.at_centre) w = interpolation_weights(mesh_, start.tet, start.point);
   const Quat fc = interpolate_frames(q, w);
   const Vec3 n0 = closest_axis(fc, normalized(start.direction));
   start_normal_ = n0;
