@@ -200,6 +200,16 @@ nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets) {
                     {"self_intersections", s.sheet->self_intersections},
                     {"time_ms", 1000 * s.sheet->seconds}});
     if (s.sheet->kind == SheetKind::boundary) list.back()["offset"] = s.sheet->boundary_offset;
+    // Where the sheet went: a sheet picked in one region may follow the field far from it.
+    const Vec3& a = s.sheet->start_point;
+    const Vec3& n = s.sheet->start_normal;
+    list.back()["start"] = {{"at", {a[0], a[1], a[2]}}, {"normal", {n[0], n[1], n[2]}}};
+    if (!s.sheet->cuts.empty()) {
+      Vec3 lo = s.sheet->cuts.front().point, hi = lo;
+      for (const EdgeCut& c : s.sheet->cuts)
+        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], c.point[k]), hi[k] = std::max(hi[k], c.point[k]);
+      list.back()["bbox"] = {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
+    }
   }
   return list;
 }

@@ -31,6 +31,23 @@ TEST(Journals, CubeThreeSheetsGiveOneBlockOnTheCorners) {
   const json r = run("cube_3_sheets.jsonl");
   ASSERT_EQ(r.at("sheets").size(), 3u);
   for (const auto& s : r.at("sheets")) EXPECT_EQ(s.at("status"), "closed");
+  // Each sheet is the plane through its pick normal to its axis: its bbox is flat along the axis and
+  // spans the cube across it.
+  for (int axis = 0; axis < 3; ++axis) {
+    const json& s = r.at("sheets")[axis];
+    const auto box = s.at("bbox").get<std::vector<double>>();
+    const auto normal = s.at("start").at("normal").get<std::vector<double>>();
+    ASSERT_EQ(box.size(), 6u);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(std::abs(normal[k]), k == axis ? 1.0 : 0.0, 1e-6) << "sheet " << axis + 1;
+      if (k == axis) {
+        EXPECT_LT(box[k + 3] - box[k], 1e-6) << "sheet " << axis + 1;
+      } else {
+        EXPECT_NEAR(box[k], 0.0, 1e-9) << "sheet " << axis + 1;
+        EXPECT_NEAR(box[k + 3], 1.0, 1e-9) << "sheet " << axis + 1;
+      }
+    }
+  }
   EXPECT_EQ(r.at("validity").at("valid"), true);
   EXPECT_EQ(r.at("validity").at("dual_zones"), 8);
   EXPECT_EQ(r.at("blocks").at("count"), 1);
