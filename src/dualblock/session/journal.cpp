@@ -15,7 +15,7 @@ namespace dualblock {
 
 namespace {
 
-enum class FieldType { string, positive_integer, nonnegative_integer, positive_number, number, boolean, vec3 };
+enum class FieldType { string, positive_integer, nonnegative_integer, positive_number, number, boolean, vec3, id_list };
 
 struct FieldSpec {
   FieldType type;
@@ -37,7 +37,8 @@ const std::map<std::string, std::map<std::string, FieldSpec>>& vocabulary() {
         {"tau", {FieldType::positive_number, false}},
         {"weights", {FieldType::string, false, {"uniform", "cotan"}}}}},
       {"sheet", {{"at", {FieldType::vec3, true}}, {"dir", {FieldType::vec3, true}}}},
-      {"boundary_sheet", {{"at", {FieldType::vec3, true}}}},
+      {"boundary_sheet",
+       {{"at", {FieldType::vec3, true}}, {"surfaces", {FieldType::id_list, false}}, {"offset", {FieldType::positive_number, false}}}},
       {"remove_sheet", {{"id", {FieldType::positive_integer, true}}}},
       {"check", {{"relax_3_5", {FieldType::boolean, false}}}},
       {"blocks", {}},
@@ -61,6 +62,7 @@ const char* type_name(FieldType t) {
     case FieldType::number: return "a number";
     case FieldType::boolean: return "true or false";
     case FieldType::vec3: return "three numbers [x, y, z]";
+    case FieldType::id_list: return "a list of non-negative integers [i, j, ...]";
   }
   return "?";
 }
@@ -76,6 +78,10 @@ bool has_type(const nlohmann::json& v, FieldType t) {
     case FieldType::vec3:
       return v.is_array() && v.size() == 3 &&
              std::all_of(v.begin(), v.end(), [](const nlohmann::json& x) { return x.is_number() && std::isfinite(x.get<double>()); });
+    case FieldType::id_list:
+      return v.is_array() && std::all_of(v.begin(), v.end(), [](const nlohmann::json& x) {
+               return x.is_number_integer() && x.get<std::int64_t>() >= 0 && x.get<std::int64_t>() <= UINT32_MAX - 1;
+             });
   }
   return false;
 }

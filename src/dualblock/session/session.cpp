@@ -159,8 +159,12 @@ Expected<DualSheet> Session::trace(const nlohmann::json& command, bool boundary)
   if (boundary) {
     const BoundaryProjectionResult nearest = projector().project_on_boundary(at);
     if (!nearest.face.valid()) return input_error("'boundary_sheet': the model has no boundary faces");
+    BoundarySheetChoice choice;
+    if (command.contains("surfaces"))
+      for (const auto& s : command.at("surfaces")) choice.surfaces.push_back(SurfaceId(s.get<std::uint32_t>()));
+    if (command.contains("offset")) choice.offset = command.at("offset").get<double>();
     sheet = trace_boundary_sheet(state_.model->mesh, state_.model->geometry, state_.frames->field,
-                                 state_.frames->singularities, nearest.face, options_.sheet);
+                                 state_.frames->singularities, nearest.face, options_.sheet, choice);
   } else {
     const Vec3 dir = vec3_of(command.at("dir"));
     if (!(norm(dir) > 0)) return input_error("'sheet': 'dir' must not be the zero vector");

@@ -144,59 +144,12 @@ void orient_by_level_set(const TetMesh& mesh, const sheet_detail::BoundaryLayer&
   }
 }
 
-}  // namespace
-
-Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryModel& geometry, const FrameField& field,
-                                         const SingularityGraph& singularities, BoundaryFaceId face,
-                                         const SheetOptions& options) {
-  if (!face.valid() || face.index() >= mesh.num_boundary_faces())
-    return input_error(fmt::format("boundary face {} does not exist (the mesh has {} boundary faces)",
-                                   face.valid() ? static_cast<long>(face.value) : -1L, mesh.num_boundary_faces()));
-  if (geometry.face_surface.size() != mesh.num_boundary_faces() ||
-      geometry.vertex_classification.size() != mesh.num_vertices())
-    return Error{ErrorKind::internal, "geometry does not match the mesh (face surfaces or vertex classification)"};
-  const SurfaceId surface = geometry.face_surface[face.index()];
-  if (!surface.valid() || surface.index() >= geometry.surfaces.size())
-    return input_error(fmt::format("boundary face {} lies on no surface", face.value));
-  const TetId start = mesh.boundary_face_tet(face);
-  const Vec3 normal = mesh.boundary_face_normal(face);
-  if (Status s = sheet_detail::check_trace_inputs(mesh, field, singularities, start, normal); !s) return s.error();
-
-  // The layer: surfaces joined through smooth and seam curves; then every curve bounding one of them.
-  sheet_detail::BoundaryLayer layer;
-  layer.geometry = &geometry;
-  layer.surfaces.assign(geometry.surfaces.size(), 0);
-  layer.curves.assign(geometry.curves.size(), 0);
-  std::vector<std::uint32_t> queue{surface.value};
-  layer.surfaces[surface.index()] = 1;
-  for (std::size_t i = 0; i < queue.size(); ++i) {
-    for (CurveId c : geometry.surfaces[queue[i]].curves) {
-      if (!c.valid() || c.index() >= geometry.curves.size()) continue;
-      const GeomCurve& curve = geometry.curves[c.index()];
-      layer.curves[c.index()] = 1;
-      if (curve.kind == CurveKind::sharp) continue;
-      for (SurfaceId s : curve.surfaces) {
-        if (s.valid() && s.index() < geometry.surfaces.size() && !layer.surfaces[s.index()]) {
-          layer.surfaces[s.index()] = 1;
-          queue.push_back(s.value);
-        }
-      }
-    }
-  }
-
-  // The offset: 1.5 edge lengths (of the picked face), but at most half the distance to the nearest
-  // singular line running along the surface (a boundary sheet may not cross it).
-  const auto fv = mesh.boundary_face_vertices(face);
-  const double h = (norm(mesh.point(fv[0]) - mesh.point(fv[1])) + norm(mesh.point(fv[1]) - mesh.point(fv[2])) +
-                    norm(mesh.point(fv[2]) - mesh.point(fv[0]))) / 3;
-  layer.offset = options.boundary_offset_edges * h;
-  // The band (approximate distance, an upper bound of the exact one), then the exact distance in it.
-  layer.distance = sheet_detail::distance_to_closure(mesh, layer, 4 * layer.offset);
-  sheet_detail::exact_distance_in_band(mesh, geometry, layer, layer.distance);
-  // A singular line running along the surface (across the picked normal; a line ending on the
-  // surface does not block) must stay wholly on one side: the sheet passes just short of its
-  // nearest tet vertex, or, when that leaves less than boundary_offset_min_edges, just beyond its
-  // farthest one (the line then runs inside the layer).
+// A singular line running along the surface (across the picked normal; a line ending on the
+// surface does not block) must stay wholly on one side: the sheet passes just short of its nearest
+// tet vertex, or, when that leaves less than boundary_offset_min_edges, just beyond its farthest one
+// (the line then runs inside the layer). Cost: O(#T).
+void adjust_offset_to_lines(const TetMesh& mesh, const SingularityGraph& singularities, const Vec3& normal, double h,
+                            const SheetOptions& options, sheet_detail::BoundaryLayer& layer) {
   const double reach = 2 * layer.offset;
   double line_near = std::numeric_limits<double>::infinity();
   std::vector<std::uint32_t> close_lines;
@@ -236,7 +189,69 @@ Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryMode
       layer.offset = std::max(layer.offset, line_far + options.boundary_offset_min_edges * h);
     }
   }
+}
 
+}  // namespace
+
+Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryModel& geometry, const FrameField& field,
+                                         const SingularityGraph& singularities, BoundaryFaceId face,
+                                         const SheetOptions& options, const BoundarySheetChoice& choice) {
+  if (!face.valid() || face.index() >= mesh.num_boundary_faces())
+    return input_error(fmt::format("boundary face {} does not exist (the mesh has {} boundary faces)",
+                                   face.valid() ? static_cast<long>(face.value) : -1L, mesh.num_boundary_faces()));
+  if (geometry.face_surface.size() != mesh.num_boundary_faces() ||
+      geometry.vertex_classification.size() != mesh.num_vertices())
+    return Error{ErrorKind::internal, "geometry does not match the mesh (face surfaces or vertex classification)"};
+  const SurfaceId surface = geometry.face_surface[face.index()];
+  if (!surface.valid() || surface.index() >= geometry.surfaces.size())
+    return input_error(fmt::format("boundary face {} lies on no surface", face.value));
+  const TetId start = mesh.boundary_face_tet(face);
+  const Vec3 normal = mesh.boundary_face_normal(face);
+  if (Status s = sheet_detail::check_trace_inputs(mesh, field, singularities, start, normal); !s) return s.error();
+  for (SurfaceId s : choice.surfaces)
+    if (!s.valid() || s.index() >= geometry.surfaces.size())
+      return input_error(fmt::format("surface {} does not exist (the model has {} surfaces: `info --entities` lists them)",
+                                     s.valid() ? static_cast<long>(s.value) : -1L, geometry.surfaces.size()));
+  if (choice.offset && !(*choice.offset > 0 && std::isfinite(*choice.offset)))
+    return input_error(fmt::format("the offset must be a positive distance, got {}", *choice.offset));
+
+  // The layer: surfaces joined through smooth and seam curves; then every curve bounding one of them.
+  sheet_detail::BoundaryLayer layer;
+  layer.geometry = &geometry;
+  layer.surfaces.assign(geometry.surfaces.size(), 0);
+  layer.curves.assign(geometry.curves.size(), 0);
+  std::vector<std::uint32_t> queue{surface.value};
+  layer.surfaces[surface.index()] = 1;
+  for (SurfaceId s : choice.surfaces)
+    if (!layer.surfaces[s.index()]) {
+      layer.surfaces[s.index()] = 1;
+      queue.push_back(s.value);
+    }
+  for (std::size_t i = 0; i < queue.size(); ++i) {
+    for (CurveId c : geometry.surfaces[queue[i]].curves) {
+      if (!c.valid() || c.index() >= geometry.curves.size()) continue;
+      const GeomCurve& curve = geometry.curves[c.index()];
+      layer.curves[c.index()] = 1;
+      if (curve.kind == CurveKind::sharp) continue;
+      for (SurfaceId s : curve.surfaces) {
+        if (s.valid() && s.index() < geometry.surfaces.size() && !layer.surfaces[s.index()]) {
+          layer.surfaces[s.index()] = 1;
+          queue.push_back(s.value);
+        }
+      }
+    }
+  }
+
+  // The offset: 1.5 edge lengths (of the picked face), but at most half the distance to the nearest
+  // singular line running along the surface (a boundary sheet may not cross it).
+  const auto fv = mesh.boundary_face_vertices(face);
+  const double h = (norm(mesh.point(fv[0]) - mesh.point(fv[1])) + norm(mesh.point(fv[1]) - mesh.point(fv[2])) +
+                    norm(mesh.point(fv[2]) - mesh.point(fv[0]))) / 3;
+  layer.offset = choice.offset.value_or(options.boundary_offset_edges * h);
+  // The band (approximate distance, an upper bound of the exact one), then the exact distance in it.
+  layer.distance = sheet_detail::distance_to_closure(mesh, layer, 4 * layer.offset);
+  sheet_detail::exact_distance_in_band(mesh, geometry, layer, layer.distance);
+  if (!choice.offset) adjust_offset_to_lines(mesh, singularities, normal, h, options, layer);
   // The face's tet, or (when all its vertices lie on the layer's surfaces, e.g. in a corner) the first
   // regular tet in breadth-first order over face neighbours inside the layer that the sheet crosses.
   TetId first = start;

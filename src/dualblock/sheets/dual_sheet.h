@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <optional>
 #include <vector>
 
 #include "dualblock/core/error.h"
@@ -208,9 +209,18 @@ TetId nearest_regular_tet(const TetMesh& mesh, const SingularityGraph& singulari
 // tet outside the layer (which the construction prevents) would end with a boundary_layer_end stop,
 // which keeps the status closed. The start is the face's tet, or when all its vertices are on the
 // layer, the first such crossed regular tet in breadth-first order over face neighbours.
-// Errors: as trace_sheet; geometry without face_surface for this mesh; a face on no surface.
+// Errors: as trace_sheet; geometry without face_surface for this mesh; a face on no surface; a
+// choice naming a surface that does not exist or an offset that is not positive.
+// What the user may choose beyond the picked face: more surfaces to follow (each with the surfaces
+// joined to it by smooth curves; the layer then crosses the sharp curves between them, e.g. two
+// crossing bores as one), and the offset itself (model units, instead of the automatic 1.5 edges
+// adjusted to singular lines; the sheet then stops where it meets a line).
+struct BoundarySheetChoice {
+  std::vector<SurfaceId> surfaces;
+  std::optional<double> offset;
+};
 Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryModel& geometry, const FrameField& field,
                                          const SingularityGraph& singularities, BoundaryFaceId face,
-                                         const SheetOptions& options = {});
+                                         const SheetOptions& options = {}, const BoundarySheetChoice& choice = {});
 
 }  // namespace dualblock

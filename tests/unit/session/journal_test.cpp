@@ -35,6 +35,12 @@ TEST(Journal, ValidatesCommandsAndFields) {
   EXPECT_TRUE(contains(missing.error().message, "missing field 'path'"));
   auto both = validate_command(json{{"cmd", "load"}, {"path", "a"}, {"tets", 5}, {"size", 1.0}});
   EXPECT_FALSE(both.ok());
+  EXPECT_TRUE(validate_command(json{{"cmd", "boundary_sheet"}, {"at", {0, 0, 0}}, {"surfaces", {3, 4}}, {"offset", 2.5}}).ok());
+  auto surfaces = validate_command(json{{"cmd", "boundary_sheet"}, {"at", {0, 0, 0}}, {"surfaces", {3, -1}}});
+  ASSERT_FALSE(surfaces.ok());
+  EXPECT_TRUE(contains(surfaces.error().message, "'surfaces' must be a list of non-negative integers"))
+      << surfaces.error().message;
+  EXPECT_FALSE(validate_command(json{{"cmd", "boundary_sheet"}, {"at", {0, 0, 0}}, {"offset", 0}}).ok());
   EXPECT_FALSE(validate_command(json::array({1, 2})).ok());
   EXPECT_FALSE(validate_command(json{{"path", "a"}}).ok());
 }

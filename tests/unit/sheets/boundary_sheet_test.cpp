@@ -223,5 +223,78 @@ TEST(BoundarySheet, BadFaceIsAnError) {
   EXPECT_NE(r.error().message.find("boundary face"), std::string::npos);
 }
 
+TEST(BoundarySheet, ChosenOffsetReplacesTheAutomaticOne) {
+  const int n = 8;
+  const TetMesh mesh = make_mesh(grid_cube(n));
+  const GeometryModel geometry = cube_geometry(mesh);
+  const FrameField field = constant_field(mesh, Quat::Identity());
+  const SingularityGraph sing = empty_graph(mesh);
+  const BoundaryFaceId face = face_with_normal(mesh, {0, 0, -1}, 20);
+  ASSERT_TRUE(face.valid());
+  BoundarySheetChoice choice;
+  choice.offset = 0.3;  // between the grid planes 0.25 and 0.375
+  auto r = trace_boundary_sheet(mesh, geometry, field, sing, face, {}, choice);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->status, SheetStatus::closed);
+  EXPECT_DOUBLE_EQ(r->boundary_offset, 0.3);
+  for (const EdgeCut& c : r->cuts) EXPECT_NEAR(c.point[2], 0.3, 1e-9);
+  EXPECT_EQ(r->tets(), tets_crossed_by_plane(mesh, 2, 0.3));
+}
+
+TEST(BoundarySheet, ChosenSurfacesAreFollowedAcrossTheirSharpCurve) {
+  // The faces z = 0 and x = 0 as one layer: the sheet is the L of points at distance 0.3 from both,
+  // z = 0.3 over x > 0.3 and x = 0.3 over z > 0.3, turning along the shared edge's offset.
+  const int n = 8;
+  const TetMesh mesh = make_mesh(grid_cube(n));
+  const GeometryModel geometry = cube_geometry(mesh);
+  const FrameField field = constant_field(mesh, Quat::Identity());
+  const SingularityGraph sing = empty_graph(mesh);
+  const BoundaryFaceId bottom = face_with_normal(mesh, {0, 0, -1}, 20);
+  const BoundaryFaceId side = face_with_normal(mesh, {-1, 0, 0}, 20);
+  ASSERT_TRUE(bottom.valid() && side.valid());
+  BoundarySheetChoice choice;
+  choice.surfaces = {geometry.face_surface[side.index()]};
+  choice.offset = 0.3;
+  auto r = trace_boundary_sheet(mesh, geometry, field, sing, bottom, {}, choice);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->status, SheetStatus::closed);
+  std::size_t on_bottom = 0, on_side = 0;
+  for (const EdgeCut& c : r->cuts) {
+    const double x = c.point[0], z = c.point[2];
+    EXPECT_GT(x, 0.3 - 1.0 / n);
+    EXPECT_GT(z, 0.3 - 1.0 / n);
+    EXPECT_LT(std::min(x, z), 0.3 + 1.0 / n);
+    if (x > 0.3 + 1.0 / n) {
+      EXPECT_NEAR(z, 0.3, 1e-9);
+      ++on_bottom;
+    }
+    if (z > 0.3 + 1.0 / n) {
+      EXPECT_NEAR(x, 0.3, 1e-9);
+      ++on_side;
+    }
+  }
+  EXPECT_GT(on_bottom, 0u);
+  EXPECT_GT(on_side, 0u);
+  // The pieces take the field's axis along each face's normal.
+  for (const SheetTetPiece& p : r->pieces) EXPECT_NEAR(std::abs(p.normal[0]) + std::abs(p.normal[2]), 1.0, 1e-9);
+  // Neither face alone gives this sheet: without the choice it is flat.
+  auto flat = trace_boundary_sheet(mesh, geometry, field, sing, bottom, {}, BoundarySheetChoice{{}, 0.3});
+  ASSERT_TRUE(flat.ok());
+  for (const EdgeCut& c : flat->cuts) EXPECT_NEAR(c.point[2], 0.3, 1e-9);
+}
+
+TEST(BoundarySheet, BadChoiceIsAnError) {
+  const TetMesh mesh = make_mesh(grid_cube(2));
+  const GeometryModel geometry = cube_geometry(mesh);
+  const FrameField field = constant_field(mesh, Quat::Identity());
+  const SingularityGraph sing = empty_graph(mesh);
+  auto unknown = trace_boundary_sheet(mesh, geometry, field, sing, BoundaryFaceId(0), {}, BoundarySheetChoice{{SurfaceId(99)}, {}});
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.error().message.find("surface 99 does not exist"), std::string::npos) << unknown.error().message;
+  auto negative = trace_boundary_sheet(mesh, geometry, field, sing, BoundaryFaceId(0), {}, BoundarySheetChoice{{}, -1.0});
+  ASSERT_FALSE(negative.ok());
+  EXPECT_NE(negative.error().message.find("offset"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace dualblock
