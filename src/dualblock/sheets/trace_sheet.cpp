@@ -355,8 +355,9 @@ void Engine::process(const Candidate& cand, std::uint32_t wave) {
     const std::uint32_t p = sing_.tet_point[t.index()];
     const Vec3 at = p < sing_.points.size() ? sing_.points[p].position : mesh_.tet_centroid(t);
     add_stop(SheetStop::Reason::singular_point, t, p,
-             fmt::format("front stopped at singular point {} {} (tet {})", p == kNone ? -1 : static_cast<long>(p),
-                         fmt_point(at), t.value));
+             fmt::format("front stopped at singular point {} {} (tet {}): a sheet passes beside the meeting point "
+                         "of singular lines, never through it; move the pick or take another axis",
+                         p == kNone ? -1 : static_cast<long>(p), fmt_point(at), t.value));
     return;
   }
   if (cls == TetSingularity::line || cls == TetSingularity::line_end) {
@@ -369,7 +370,8 @@ void Engine::process(const Candidate& cand, std::uint32_t wave) {
       const double angle = std::acos(std::clamp(c, 0.0, 1.0)) * 180.0 / std::numbers::pi;
       add_stop(SheetStop::Reason::singular_line, t, l,
                fmt::format("front stopped at singular line {} (tet {} {}): sheet normal {:.1f} deg from the line, "
-                           "more than {:.1f}",
+                           "more than {:.1f}: the sheet runs along the line; move the pick so it passes beside the "
+                           "line, or take the axis along the line (a sheet crosses a line it is normal to)",
                            l == kNone ? -1 : static_cast<long>(l), t.value, fmt_point(mesh_.tet_centroid(t)), angle,
                            opt_.line_crossing_angle_deg));
       return;
@@ -398,7 +400,8 @@ void Engine::process(const Candidate& cand, std::uint32_t wave) {
       if (child_[layer] == kNone) {
         if (num_layers_ >= std::max<std::size_t>(opt_.max_layers, 1)) {
           add_stop(SheetStop::Reason::layer_limit, t, kNone,
-                   fmt::format("the sheet crosses itself more than max_layers ({}) times; a front stopped at tet {} {}",
+                   fmt::format("the sheet crosses itself more than max_layers ({}) times (it winds around a "
+                               "region the field turns in); a front stopped at tet {} {}",
                                opt_.max_layers, t.value, fmt_point(mesh_.tet_centroid(t))));
           return;
         }
@@ -636,7 +639,9 @@ void Engine::check_closure() {
     for (TetId t : mesh_.edge_tets(cuts_[i].edge)) {
       if (tet_head_[t.index()] != kNone || (tet_flags_[t.index()] & kStopped)) continue;
       add_stop(SheetStop::Reason::filtered, t, kNone,
-               fmt::format("the geometric filter kept the sheet from reaching tet {} {}", t.value,
+               fmt::format("the geometric filter kept the sheet from reaching tet {} {}: it would turn back sharply "
+                           "there (the field turns within about an edge); a finer mesh or a pick farther away may let "
+                           "it through", t.value,
                            fmt_point(mesh_.tet_centroid(t))));
     }
   }
