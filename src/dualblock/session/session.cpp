@@ -163,6 +163,7 @@ Expected<DualSheet> Session::trace(const nlohmann::json& command, bool boundary)
     if (command.contains("surfaces"))
       for (const auto& s : command.at("surfaces")) choice.surfaces.push_back(SurfaceId(s.get<std::uint32_t>()));
     if (command.contains("offset")) choice.offset = command.at("offset").get<double>();
+    if (command.contains("follow_smooth")) choice.follow_smooth = command.at("follow_smooth").get<bool>();
     sheet = trace_boundary_sheet(state_.model->mesh, state_.model->geometry, state_.frames->field,
                                  state_.frames->singularities, nearest.face, options_.sheet, choice);
   } else {

@@ -232,7 +232,7 @@ Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryMode
       if (!c.valid() || c.index() >= geometry.curves.size()) continue;
       const GeomCurve& curve = geometry.curves[c.index()];
       layer.curves[c.index()] = 1;
-      if (curve.kind == CurveKind::sharp) continue;
+      if (curve.kind == CurveKind::sharp || !choice.follow_smooth) continue;
       for (SurfaceId s : curve.surfaces) {
         if (s.valid() && s.index() < geometry.surfaces.size() && !layer.surfaces[s.index()]) {
           layer.surfaces[s.index()] = 1;

@@ -214,10 +214,13 @@ TetId nearest_regular_tet(const TetMesh& mesh, const SingularityGraph& singulari
 // What the user may choose beyond the picked face: more surfaces to follow (each with the surfaces
 // joined to it by smooth curves; the layer then crosses the sharp curves between them, e.g. two
 // crossing bores as one), and the offset itself (model units, instead of the automatic 1.5 edges
-// adjusted to singular lines; the sheet then stops where it meets a line).
+// adjusted to singular lines; the sheet then stops where it meets a line); and whether to follow the
+// smooth neighbours at all (without them the sheet stays over the named surfaces and, past their
+// edges, bends around them down to the boundary: a sheet confined to one region).
 struct BoundarySheetChoice {
   std::vector<SurfaceId> surfaces;
   std::optional<double> offset;
+  bool follow_smooth = true;
 };
 Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryModel& geometry, const FrameField& field,
                                          const SingularityGraph& singularities, BoundaryFaceId face,
