@@ -241,7 +241,11 @@ int run_journal_command(const std::string& journal, const std::string& out_dir, 
       if (auto ok = write_blocks_vtk(fs::path(out_dir) / "blocks.vtk", session.blocks()->blocks); !ok)
         return report_error(ok.error());
   }
-  if (!result.status) return report_error(result.status.error());
+  if (!result.status) {
+    // A script reading --json still gets the state the accepted commands reached.
+    if (common.json) print_report(report, true);
+    return report_error(result.status.error());
+  }
   print_report(report, common.json);
   return kExitOk;
 }

@@ -110,6 +110,11 @@ TEST(Cli, RunReportsTheFailingLine) {
   // The report of what ran before the failure is written.
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "report.json"));
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "report.json.tmp"));
+  // With --json the report of what ran is printed as well.
+  const CliRun json_run = run_cli("run " + journal.string() + " --json");
+  EXPECT_EQ(json_run.code, 3);
+  EXPECT_TRUE(contains(json_run.output, "\"tets\"")) << json_run.output;
+  EXPECT_TRUE(contains(json_run.output, "j.jsonl:2: unknown command 'lod'")) << json_run.output;
 }
 
 TEST(Cli, DemoWritesItsReport) {
