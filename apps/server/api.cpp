@@ -294,13 +294,15 @@ json sheet_summary(const DualSheet& sheet) {
   json stops = json::array();
   for (const auto& stop : sheet.stops)
     stops.push_back({{"reason", to_string(stop.reason)}, {"at", stop.at}, {"message", stop.message}, {"tets", stop.tets}});
-  return {{"kind", sheet.kind == SheetKind::boundary ? "boundary" : "field"},
-          {"status", sheet.status == SheetStatus::closed ? "closed" : "stopped"},
-          {"tets", sheet.tets().size()},
-          {"triangles", sheet.surface_triangles.size()},
-          {"stops", stops},
-          {"self_intersections", sheet.self_intersections},
-          {"time_ms", 1000 * sheet.seconds}};
+  json summary = {{"kind", sheet.kind == SheetKind::boundary ? "boundary" : "field"},
+                  {"status", sheet.status == SheetStatus::closed ? "closed" : "stopped"},
+                  {"tets", sheet.tets().size()},
+                  {"triangles", sheet.surface_triangles.size()},
+                  {"stops", stops},
+                  {"self_intersections", sheet.self_intersections},
+                  {"time_ms", 1000 * sheet.seconds}};
+  if (sheet.kind == SheetKind::boundary) summary["offset"] = sheet.boundary_offset;
+  return summary;
 }
 }  // namespace
 

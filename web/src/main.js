@@ -178,7 +178,7 @@ async function loadBoundary() {
   const [x0, y0, z0, x1, y1, z1] = b.meta.bbox;
   const min = new THREE.Vector3(x0, y0, z0), max = new THREE.Vector3(x1, y1, z1);
   model = { min, max, center: min.clone().add(max).multiplyScalar(0.5), diag: max.distanceTo(min), mesh, meta: b.meta,
-            positions: b.arrays.positions, triangles: b.arrays.triangles };
+            positions: b.arrays.positions, triangles: b.arrays.triangles, surfaceOf: b.arrays.surface };
   camera.near = model.diag / 1000;
   camera.far = model.diag * 100;
   $('model-info').textContent = `${b.meta.tets} tets, ${b.meta.triangles} boundary triangles, ${b.meta.surfaces} surfaces`;
@@ -445,7 +445,9 @@ async function pickAt(point, hit = {}) {
     pick = { ...p, surfacePoint: point, hit };
     drawPick();
     app.picks++;
-    const lines = [`tet ${p.tet}${p.singular ? ' (singular: pick elsewhere)' : ''}${hit.face !== undefined ? `, ${hit.kind} triangle ${hit.face}` : ''}`,
+    const surface = hit.kind === 'boundary' && hit.face !== undefined ? model?.surfaceOf?.[hit.face] : undefined;
+    const lines = [`tet ${p.tet}${p.singular ? ' (singular: pick elsewhere)' : ''}${hit.face !== undefined ? `, ${hit.kind} triangle ${hit.face}` : ''}` +
+                   `${surface !== undefined ? `, surface ${surface}` : ''}`,
                    `at (${p.at.map((x) => x.toFixed(3)).join(', ')})`, 'choose an axis: click an arrow or press 1, 2, 3; B: boundary sheet'];
     $('pick-info').textContent = lines.join('\n');
     $('pick-info').className = 'info' + (p.singular ? ' bad' : '');
@@ -524,6 +526,7 @@ async function previewSheet(cmd) {
       const stops = b.meta.stops.map((s) => `  ${s.reason}: ${s.message}`).join('\n');
       $('preview-info').className = 'info' + (b.meta.status === 'stopped' ? ' bad' : '');
       $('preview-info').textContent = `preview: ${b.meta.kind} sheet, ${b.meta.tets} tets, ${b.meta.status}` +
+        `${b.meta.offset !== undefined ? `, offset ${b.meta.offset.toPrecision(3)}` : ''}` +
         `${stops ? '\n' + stops : ''}\n${timing.total_ms.toFixed(0)} ms (trace ${timing.server_ms.toFixed(0)} ms)  Enter: accept, Esc: discard`;
     } catch (e) {
       disposeGroup(previewGroup);
@@ -544,9 +547,28 @@ function chooseAxis(k) {
   app.chosenAxis = k;
   return previewSheet({ cmd: 'sheet', at: pick.at, dir: pick.axes[k] });
 }
+// The boundary sheet command with the user's choices; null (and a message) when one is malformed.
+function boundaryCommand(at) {
+  const cmd = { cmd: 'boundary_sheet', at };
+  const offset = $('boundary-offset').value.trim();
+  if (offset !== '') {
+    const d = Number(offset);
+    if (!(d > 0) || !Number.isFinite(d)) { showMessage(`offset: '${offset}' is not a positive distance`); return null; }
+    cmd.offset = d;
+  }
+  const surfaces = $('boundary-surfaces').value.trim();
+  if (surfaces !== '') {
+    const ids = surfaces.split(/[\s,]+/).filter((x) => x !== '');
+    if (!ids.every((x) => /^\d+$/.test(x))) { showMessage(`surfaces: '${surfaces}' is not a list of surface ids`); return null; }
+    cmd.surfaces = ids.map(Number);
+  }
+  if (!$('boundary-smooth').checked) cmd.follow_smooth = false;
+  return cmd;
+}
 function chooseBoundary() {
   if (!pick) { showMessage('pick a point on the part first'); return; }
-  return previewSheet({ cmd: 'boundary_sheet', at: pick.surfacePoint });
+  const cmd = boundaryCommand(pick.surfacePoint);
+  return cmd ? previewSheet(cmd) : undefined;
 }
 async function accept() {
   if (!preview) return;

@@ -78,6 +78,27 @@ test('demo part: pick, preview, accept, undo, redo, check, blocks, journal', asy
   await idle();
   assert.equal(await page.locator('#sheet-list li').count(), 1);
 
+  // A boundary sheet on the picked top face at a chosen offset: the pick names the surface, the
+  // preview gives the offset taken; Esc discards it.
+  assert.match(await page.locator('#pick-info').textContent(), /surface \d+/);
+  await page.fill('#boundary-offset', '0.05');
+  await page.locator('#boundary-offset').blur();
+  await page.keyboard.press('b');
+  await page.waitForFunction(() => window.dualblock.preview?.meta.kind === 'boundary', null, { timeout: 30000 });
+  const boundaryPreview = await page.evaluate(() => window.dualblock.preview.meta);
+  assert.ok(Math.abs(boundaryPreview.offset - 0.05) < 1e-12, `offset ${boundaryPreview.offset}`);
+  assert.match(await page.locator('#preview-info').textContent(), /offset 0\.0500/);
+  await page.keyboard.press('Escape');
+  await page.waitForFunction(() => !window.dualblock.preview, null, { timeout: 10000 });
+  await page.fill('#boundary-offset', '');
+  await page.fill('#boundary-surfaces', 'x');
+  await page.locator('#boundary-surfaces').blur();
+  await page.keyboard.press('b');
+  await page.waitForFunction(() => /not a list of surface ids/.test(window.dualblock.lastError ?? ''), null, { timeout: 5000 });
+  await page.fill('#boundary-surfaces', '');
+  state = await page.evaluate(() => window.dualblock.state);
+  assert.equal(state.report.sheets.length, 1, 'previews are not accepted');
+
   await page.click('#check');
   await page.waitForFunction(() => window.dualblock.state.check === true, null, { timeout: 60000 });
   await idle();

@@ -237,6 +237,13 @@ TEST_F(DemoApi, PreviewChangesNothingAcceptUndoRedoRemove) {
   r = post(api(), "/api/preview", {{"cmd", "sheet"}, {"at", {9, 9, 9}}, {"dir", {1, 0, 0}}});
   EXPECT_EQ(r.status, 400);
   EXPECT_NE(error_of(r).find("outside"), std::string::npos) << r.body;
+  // A boundary sheet preview with the user's offset says the offset it took; a bad choice is a 400.
+  r = post(api(), "/api/preview", {{"cmd", "boundary_sheet"}, {"at", {0.7, 0.6, 1.0}}, {"offset", 0.05}});
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_DOUBLE_EQ(parse_buffer(r.body).header["meta"]["offset"].get<double>(), 0.05);
+  r = post(api(), "/api/preview", {{"cmd", "boundary_sheet"}, {"at", {0.7, 0.6, 1.0}}, {"surfaces", {999}}});
+  EXPECT_EQ(r.status, 400);
+  EXPECT_NE(error_of(r).find("surface 999 does not exist"), std::string::npos) << r.body;
 
   // Accept takes the last good preview.
   r = post(api(), "/api/preview", command);
