@@ -112,7 +112,7 @@ void print_report(const nlohmann::json& report, bool json) {
 }
 
 int run_info(const std::string& model_path, std::optional<std::size_t> tets, std::optional<double> size,
-             double feature_angle, bool entities, const CommonOptions& common) {
+             double feature_angle, std::optional<double> smooth_angle, bool entities, const CommonOptions& common) {
   SessionOptions options;
   options.callbacks = make_callbacks(common.quiet);
   Session session(options);
@@ -120,6 +120,7 @@ int run_info(const std::string& model_path, std::optional<std::size_t> tets, std
   if (tets) command["tets"] = *tets;
   if (size) command["size"] = *size;
   command["feature_angle"] = feature_angle;
+  if (smooth_angle) command["smooth_angle"] = *smooth_angle;
   if (auto ok = session.execute(command, fs::current_path()); !ok) return report_error(ok.error());
   nlohmann::json report = session.report();
   if (entities) {
@@ -134,17 +135,19 @@ int run_info(const std::string& model_path, std::optional<std::size_t> tets, std
 }
 
 int run_frame(const std::string& model_path, std::optional<std::size_t> tets, std::optional<double> size,
-              const std::string& source, const std::string& output, const std::string& lines_output,
-              const CommonOptions& common) {
+              std::optional<double> smooth_angle, const std::string& source, std::optional<double> tau,
+              const std::string& output, const std::string& lines_output, const CommonOptions& common) {
   SessionOptions options;
   options.callbacks = make_callbacks(common.quiet);
   Session session(options);
   nlohmann::json load = {{"cmd", "load"}, {"path", fs::absolute(model_path).string()}};
   if (tets) load["tets"] = *tets;
   if (size) load["size"] = *size;
+  if (smooth_angle) load["smooth_angle"] = *smooth_angle;
   if (auto ok = session.execute(load, fs::current_path()); !ok) return report_error(ok.error());
-  if (auto ok = session.execute({{"cmd", "frame"}, {"source", source}}, fs::current_path()); !ok)
-    return report_error(ok.error());
+  nlohmann::json frame = {{"cmd", "frame"}, {"source", source}};
+  if (tau) frame["tau"] = *tau;
+  if (auto ok = session.execute(frame, fs::current_path()); !ok) return report_error(ok.error());
   const Model& model = *session.model();
   const FrameStage& frames = *session.frames();
   if (!output.empty())
@@ -308,6 +311,10 @@ int main(int argc, char** argv) {
   info->add_option("--size", size, "Target element size when meshing CAD")->check(CLI::PositiveNumber)->excludes(tets_opt);
   info->add_option("--feature-angle", feature_angle, "Dihedral angle (degrees) of a feature edge for meshes without geometry")
       ->check(CLI::Range(0.0, 180.0));
+  std::optional<double> smooth_angle;
+  const char* smooth_help = "CAD curves whose surfaces meet at less than this (degrees, mean along the curve) are smooth "
+                            "(default 30; `info --entities` gives each curve's angle)";
+  info->add_option("--smooth-angle", smooth_angle, smooth_help)->check(CLI::Range(0.0, 179.9));
   info->add_flag("--json", common.json, "Print the report as JSON");
   bool info_entities = false;
   info->add_flag("--entities", info_entities,
@@ -322,6 +329,10 @@ int main(int argc, char** argv) {
   frame->add_option("--source", frame_source, "generate, or file (the frames stored in a GMDS .vtk)")
       ->check(CLI::IsMember({"generate", "file"}))
       ->capture_default_str();
+  frame->add_option("--smooth-angle", smooth_angle, smooth_help)->check(CLI::Range(0.0, 179.9));
+  std::optional<double> frame_tau;
+  frame->add_option("--tau", frame_tau, "MBO diffusion time, as a factor of the mean edge length squared (default 1)")
+      ->check(CLI::PositiveNumber);
   frame->add_option("-o,--output", frame_output, "Write the field as legacy VTK (axes per vertex, singular tets)");
   frame->add_option("--lines", lines_output, "Write the singular lines and points as VTK polylines");
   frame->add_flag("--json", common.json, "Print the report as JSON");
@@ -370,8 +381,9 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*info) return run_info(model_path, tets, size, feature_angle, info_entities, common);
-    if (*frame) return run_frame(model_path, tets, size, frame_source, frame_output, lines_output, common);
+    if (*info) return run_info(model_path, tets, size, feature_angle, smooth_angle, info_entities, common);
+    if (*frame)
+      return run_frame(model_path, tets, size, smooth_angle, frame_source, frame_tau, frame_output, lines_output, common);
     if (*sheet) {
       if (!sheet_boundary && sheet_dir.empty()) return report_error({ErrorKind::usage, "give --dir DX,DY,DZ or --boundary"});
       return run_sheet(model_path, tets, sheet_at, sheet_dir, sheet_boundary, sheet_output, common);

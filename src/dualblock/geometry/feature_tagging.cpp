@@ -61,6 +61,7 @@ void tag_curves(const TetMesh& mesh, GeometryModel& geometry, const FeatureTaggi
     if (curve.surfaces.size() < 2) {
       curve.kind = CurveKind::seam;
       curve.max_dihedral_deg = 0;
+      curve.mean_dihedral_deg = 0;
       continue;
     }
     double sum = 0, max_angle = 0;
@@ -76,6 +77,7 @@ void tag_curves(const TetMesh& mesh, GeometryModel& geometry, const FeatureTaggi
     // A curve with no measurable segment keeps the conservative choice: a feature.
     curve.kind = (count > 0 && mean < options.smooth_angle_deg) ? CurveKind::smooth : CurveKind::sharp;
     curve.max_dihedral_deg = max_angle;
+    curve.mean_dihedral_deg = mean;
   }
 }
 

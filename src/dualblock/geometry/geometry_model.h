@@ -44,6 +44,8 @@ struct GeomCurve {
   std::vector<std::array<VertexId, 2>> segments;
   // Largest angle (degrees) between the normals of the two surfaces along the curve; 0 for seams.
   double max_dihedral_deg = 0;
+  // Mean of that angle over the curve's segments (what decides smooth or sharp); 0 for seams.
+  double mean_dihedral_deg = 0;
   int source_tag = -1;
 };
 

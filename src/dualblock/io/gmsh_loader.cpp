@@ -438,7 +438,9 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
           volume = 0;
         }
         if (!(volume > 0)) {
-          // Built-in .geo kernel: no exact volume; estimate from the bounding box.
+          // Built-in .geo kernel: no exact volume (the OCC query logged an error: not the user's);
+          // estimate from the bounding box.
+          session->take_messages();
           double x0, y0, z0, x1, y1, z1;
           gmsh::model::getBoundingBox(-1, -1, x0, y0, z0, x1, y1, z1);
           volume = (x1 - x0) * (y1 - y0) * (z1 - z0);

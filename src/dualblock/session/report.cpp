@@ -39,7 +39,7 @@ nlohmann::json geometry_entities_report(const Model& model) {
     for (GeomVertexId v : g.vertices) ends.push_back(v.value);
     for (SurfaceId s : g.surfaces) faces.push_back(s.value);
     curves.push_back({{"id", c}, {"kind", to_string(g.kind)}, {"vertices", ends}, {"surfaces", faces}, {"length", length},
-                      {"tag", g.source_tag}});
+                      {"dihedral_deg", g.mean_dihedral_deg}, {"max_dihedral_deg", g.max_dihedral_deg}, {"tag", g.source_tag}});
   }
   for (std::size_t s = 0; s < geo.surfaces.size(); ++s) {
     const GeomSurface& g = geo.surfaces[s];
@@ -69,8 +69,9 @@ std::string format_geometry_entities(const nlohmann::json& e) {
                        at[1].get<double>(), at[2].get<double>(), v.at("corner").get<bool>() ? " corner" : "");
   }
   for (const auto& c : e.at("curves"))
-    out += fmt::format("curve {:<5} {}, length {:.4g}, vertices {}, surfaces {}\n", c.at("id").get<int>(),
-                       c.at("kind").get<std::string>(), c.at("length").get<double>(), c.at("vertices").dump(),
+    out += fmt::format("curve {:<5} {}, dihedral {:.1f} deg (max {:.1f}), length {:.4g}, vertices {}, surfaces {}\n",
+                       c.at("id").get<int>(), c.at("kind").get<std::string>(), c.at("dihedral_deg").get<double>(),
+                       c.at("max_dihedral_deg").get<double>(), c.at("length").get<double>(), c.at("vertices").dump(),
                        c.at("surfaces").dump());
   for (const auto& s : e.at("surfaces")) {
     std::string box = "no faces";

@@ -78,6 +78,11 @@ Status Session::load(const nlohmann::json& command, const std::filesystem::path&
     options.target_tets.reset();
   }
   if (command.contains("feature_angle")) options.feature_angle_deg = command.at("feature_angle").get<double>();
+  if (command.contains("smooth_angle")) {
+    const double angle = command.at("smooth_angle").get<double>();
+    if (!(angle < 180)) return input_error(fmt::format("'load': 'smooth_angle' must be below 180 degrees, got {}", angle));
+    options.features.smooth_angle_deg = angle;
+  }
   auto model = load_model(path, options, options_.callbacks);
   if (!model) return model.error();
   state_.model = std::make_shared<const Model>(std::move(*model));
