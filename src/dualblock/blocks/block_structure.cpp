@@ -24,6 +24,10 @@ constexpr std::array<int, 8> kOctantCorner = {0, 1, 3, 2, 4, 5, 7, 6};  // index
 std::string point_text(const Vec3& p) { return fmt::format("({:.4g}, {:.4g}, {:.4g})", p[0], p[1], p[2]); }
 
 // The surfaces and curves a classified point lies on.
+// An edge's curve may be at most this many times its chord: a semicircle is 1.57, three quarters of a
+// circle 3.33 (a block edge over more of a circle than that is the curve's other side).
+constexpr double kLongWayRound = 3.0;
+
 void entities_of(const GeometryModel& geometry, const Classification& c, std::vector<std::uint32_t>& surfaces,
                  std::vector<std::uint32_t>& curves) {
   surfaces.clear();
@@ -191,7 +195,8 @@ PrimalNode place_node(const GeometryModel& geometry, const BoundaryProjector& pr
   }
   double best = std::numeric_limits<double>::infinity();
   for (CurveId c : zone.sharp_curves) {
-    const ProjectionResult r = projector.project_on_curve(c, zone.centre);
+    // On the trimmed arc / face: a node off the model's face leaves a gap (a circle's other side).
+    const ProjectionResult r = projector.project_on_trimmed_curve(c, zone.centre);
     if (r.distance < best) {
       best = r.distance;
       node.position = r.point;
@@ -209,7 +214,7 @@ PrimalNode place_node(const GeometryModel& geometry, const BoundaryProjector& pr
   std::sort(surfaces.begin(), surfaces.end());
   surfaces.erase(std::unique(surfaces.begin(), surfaces.end()), surfaces.end());
   for (std::uint32_t id : surfaces) {
-    const ProjectionResult r = projector.project_on_surface(SurfaceId(id), zone.centre);
+    const ProjectionResult r = projector.project_on_trimmed_surface(SurfaceId(id), zone.centre);
     if (r.distance < best) {
       best = r.distance;
       node.position = r.point;
@@ -458,10 +463,30 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
       if (!inserted && out.faces[it->second].surfaces.size() > face.surfaces.size()) it->second = f;
     }
   }
+  // A curve joining the two end vertices of an edge is that edge only when it goes the short way: a
+  // tube's end circle cut by a plate runs from one side of the plate round the tube to the other,
+  // while the block edge crosses the plate's end face (the curve's discrete length against the chord).
+  std::vector<double> curve_length(geometry.curves.size(), -1.0);
+  auto long_way_round = [&](std::uint32_t c, const BlockEdge& edge) {
+    const PrimalNode& a = out.nodes[edge.nodes[0]];
+    const PrimalNode& b = out.nodes[edge.nodes[1]];
+    const GeomCurve& curve = geometry.curves[c];
+    if (a.on.dim != 0 || b.on.dim != 0 || curve.vertices.size() != 2) return false;
+    const bool ends = (curve.vertices[0].value == a.on.id && curve.vertices[1].value == b.on.id) ||
+                      (curve.vertices[0].value == b.on.id && curve.vertices[1].value == a.on.id);
+    if (!ends) return false;
+    if (curve_length[c] < 0) {
+      curve_length[c] = 0;
+      for (const auto& seg : curve.segments) curve_length[c] += norm(mesh.point(seg[1]) - mesh.point(seg[0]));
+    }
+    return curve_length[c] > kLongWayRound * norm(b.position - a.position);
+  };
   for (BlockEdge& edge : out.edges) {
     entities_of(geometry, out.nodes[edge.nodes[0]].on, s0, c0);
     entities_of(geometry, out.nodes[edge.nodes[1]].on, s1, c1);
-    const auto curves = intersect(c0, c1);
+    auto curves = intersect(c0, c1);
+    curves.erase(std::remove_if(curves.begin(), curves.end(), [&](std::uint32_t c) { return long_way_round(c, edge); }),
+                 curves.end());
     auto surface = edge_surface.find(edge.nodes);
     edge.entities.clear();
     if (!curves.empty() && surface != edge_surface.end()) {

@@ -80,7 +80,6 @@ BoundaryProjector::BoundaryProjector(const TetMesh& mesh, const GeometryModel& g
   std::vector<Aabb> boxes(nf);
   for (std::size_t f = 0; f < nf; ++f) boxes[f] = triangle_box(mesh, BoundaryFaceId(static_cast<std::uint32_t>(f)));
   boundary_tree_ = AabbTree(boxes);
-  if (geometry.cad) return;  // entity projections go to the CAD
 
   surface_trees_.reserve(geometry.surfaces.size());
   for (const GeomSurface& surface : geometry.surfaces) {
@@ -128,6 +127,60 @@ ProjectionResult BoundaryProjector::project_on_curve(CurveId curve, const Vec3& 
   });
   if (nearest.primitive == std::numeric_limits<std::uint32_t>::max()) return {p, std::numeric_limits<double>::infinity()};
   return {nearest.point, norm(nearest.point - p)};
+}
+
+ProjectionResult BoundaryProjector::project_on_trimmed_surface(SurfaceId surface, const Vec3& p) const {
+  assert(surface.index() < geometry_.surfaces.size());
+  if (surface.index() >= geometry_.surfaces.size()) return {p, std::numeric_limits<double>::infinity()};
+  const auto& faces = geometry_.surfaces[surface.index()].faces;
+  const AabbTree& tree = surface_trees_[surface.index()];
+  auto closest = [&](const Vec3& x) {
+    return tree.nearest(x, [&](std::uint32_t i, const Vec3& y) { return face_closest(mesh_, faces[i], y); });
+  };
+  const AabbNearest nearest = closest(p);
+  if (nearest.primitive == std::numeric_limits<std::uint32_t>::max()) {
+    if (!geometry_.cad) return {p, std::numeric_limits<double>::infinity()};
+    const Vec3 q = geometry_.cad->project_on_surface(surface, p);
+    return {q, norm(q - p)};
+  }
+  if (!geometry_.cad) return {nearest.point, norm(nearest.point - p)};
+  // The CAD surface extends beyond its trimmed face (the cylinder of an arc): its projection counts
+  // when it lies on the face's triangles (within a quarter of their edge length: the chord error of
+  // a resolved curvature is far smaller); else project the closest point of the triangles instead.
+  const Vec3 q = geometry_.cad->project_on_surface(surface, p);
+  const auto v = mesh_.boundary_face_vertices(faces[nearest.primitive]);
+  const double h = (norm(mesh_.point(v[0]) - mesh_.point(v[1])) + norm(mesh_.point(v[1]) - mesh_.point(v[2])) +
+                    norm(mesh_.point(v[2]) - mesh_.point(v[0]))) / 3;
+  if (closest(q).squared_distance <= 0.0625 * h * h) return {q, norm(q - p)};
+  const Vec3 on_face = geometry_.cad->project_on_surface(surface, nearest.point);
+  return {on_face, norm(on_face - p)};
+}
+
+ProjectionResult BoundaryProjector::project_on_trimmed_curve(CurveId curve, const Vec3& p) const {
+  assert(curve.index() < geometry_.curves.size());
+  if (curve.index() >= geometry_.curves.size()) return {p, std::numeric_limits<double>::infinity()};
+  const auto& segments = geometry_.curves[curve.index()].segments;
+  const AabbTree& tree = curve_trees_[curve.index()];
+  auto closest = [&](const Vec3& x) {
+    return tree.nearest(x, [&](std::uint32_t i, const Vec3& y) {
+      const Vec3 q = closest_point_on_segment(y, mesh_.point(segments[i][0]), mesh_.point(segments[i][1]));
+      return std::pair<double, Vec3>{squared(q - y), q};
+    });
+  };
+  const AabbNearest nearest = closest(p);
+  if (nearest.primitive == std::numeric_limits<std::uint32_t>::max()) {
+    if (!geometry_.cad) return {p, std::numeric_limits<double>::infinity()};
+    const Vec3 q = geometry_.cad->project_on_curve(curve, p);
+    return {q, norm(q - p)};
+  }
+  if (!geometry_.cad) return {nearest.point, norm(nearest.point - p)};
+  // As for surfaces: the CAD curve may be the whole circle of the arc the model uses.
+  const Vec3 q = geometry_.cad->project_on_curve(curve, p);
+  const auto& seg = segments[nearest.primitive];
+  const double h = norm(mesh_.point(seg[1]) - mesh_.point(seg[0]));
+  if (closest(q).squared_distance <= 0.0625 * h * h) return {q, norm(q - p)};
+  const Vec3 on_curve = geometry_.cad->project_on_curve(curve, nearest.point);
+  return {on_curve, norm(on_curve - p)};
 }
 
 BoundaryProjectionResult BoundaryProjector::project_on_boundary(const Vec3& p) const {

@@ -24,8 +24,10 @@ struct BoundaryProjectionResult {
 };
 
 // Projects points onto the model. With geometry.cad set, surface and curve projections are the
-// CAD's; otherwise they are the exact closest points on the surface's boundary triangles / the
-// curve's segments, found through one AABB tree per entity.
+// CAD's (on the untrimmed surface or curve: what the hex mesher's smoothing and transfinite faces
+// follow across tangent joins); otherwise they are the exact closest points on the surface's boundary
+// triangles / the curve's segments, found through one AABB tree per entity. The trimmed variants
+// stay on the model's face / arc.
 //
 // Lifetime: keeps references to `mesh` and `geometry`; both must outlive the projector and not
 // change while it is used. Queries are const and safe to run from several threads.
@@ -39,6 +41,12 @@ class BoundaryProjector {
   ProjectionResult project_on_surface(SurfaceId surface, const Vec3& p) const;
   // curve < geometry.curves.size() (asserted). A curve without segments (discrete) gives {p, infinity}.
   ProjectionResult project_on_curve(CurveId curve, const Vec3& p) const;
+  // On the trimmed face / arc: the CAD's projection of p when it lies on the entity's triangles /
+  // segments (within a quarter of their edge length), else the CAD projection of the closest triangle
+  // / segment point (the CAD surface extends beyond its face: the cylinder of an arc). Without CAD,
+  // the same as above.
+  ProjectionResult project_on_trimmed_surface(SurfaceId surface, const Vec3& p) const;
+  ProjectionResult project_on_trimmed_curve(CurveId curve, const Vec3& p) const;
   // The closest point over all boundary faces and the surface it lies on. With CAD the point is
   // then the CAD projection onto that surface. A mesh without boundary faces gives {p, infinity}.
   BoundaryProjectionResult project_on_boundary(const Vec3& p) const;

@@ -191,5 +191,37 @@ TEST(BoundaryProjector, DelegatesToCad) {
   EXPECT_NEAR(norm(b.point - 2.0 * normalized(Vec3{0.5, 0.5, -1})), 0.0, 1e-15);
 }
 
+
+// A CAD whose entities are untrimmed: every surface the plane z = 0, every curve the whole z axis.
+class UntrimmedCad : public CadProjector {
+ public:
+  Vec3 project_on_curve(CurveId, const Vec3& p) const override { return {0, 0, p[2]}; }
+  Vec3 project_on_surface(SurfaceId, const Vec3& p) const override { return {p[0], p[1], 0}; }
+};
+
+TEST(BoundaryProjector, TrimmedProjectionsStayOnTheFace) {
+  const TetMesh mesh = make_mesh(grid_cube(4));
+  GeometryModel g = detect(mesh);
+  g.cad = std::make_shared<UntrimmedCad>();
+  const BoundaryProjector projector(mesh, g);
+  const SurfaceId bottom = surface_with_normal(mesh, g, {0, 0, -1});
+  const CurveId edge = curve_along_z(mesh, g, 0, 0);
+  ASSERT_TRUE(bottom.valid() && edge.valid());
+  // Over the face: the CAD's projection.
+  auto r = projector.project_on_trimmed_surface(bottom, {0.3, 0.4, 0.7});
+  EXPECT_EQ(r.point, (Vec3{0.3, 0.4, 0}));
+  EXPECT_DOUBLE_EQ(r.distance, 0.7);
+  // Beyond it: the untrimmed plane's point (3, 0.5, 0) is not on the face; the face's nearest point is.
+  r = projector.project_on_trimmed_surface(bottom, {3, 0.5, 0.2});
+  EXPECT_NEAR(norm(r.point - Vec3{1, 0.5, 0}), 0.0, 1e-12);
+  EXPECT_NEAR(r.distance, std::hypot(2.0, 0.2), 1e-12);
+  EXPECT_EQ(projector.project_on_surface(bottom, {3, 0.5, 0.2}).point, (Vec3{3, 0.5, 0}));  // untrimmed
+  // The same for the curve: the edge x = y = 0 runs over z in [0, 1] only.
+  r = projector.project_on_trimmed_curve(edge, {0.2, 0.1, 0.6});
+  EXPECT_EQ(r.point, (Vec3{0, 0, 0.6}));
+  r = projector.project_on_trimmed_curve(edge, {0.2, 0.1, 5});
+  EXPECT_NEAR(norm(r.point - Vec3{0, 0, 1}), 0.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace dualblock

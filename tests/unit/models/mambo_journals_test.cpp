@@ -1,8 +1,9 @@
 // The MAMBO journals of issue 9 (tests/e2e/mambo), run through a Session as `dualblock run` does.
 // S7 blocks (docs/mambo.md): its journal runs at the paper's tet count (about 6 s on 2 cores) and this
 // test pins the facts of the result: valid, every sheet closed, conforming blocks, a hex mesh without
-// inverted cells. S40 (about 25 s at its 404k tets) likewise. The other journals do not block yet and
-// are not run here.
+// inverted cells. S40 (about 25 s at its 404k tets) and i11o_s1 (about 8 s, with two variants of its
+// journal that once broke the hex mesh) likewise. S34, i06o_m6 and i18o_s22 do not block (see their
+// headers) and are not run here.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -78,6 +79,59 @@ TEST(MamboJournals, S40BlocksWith49ConformingBlocksAndNoInvertedHex) {
   EXPECT_EQ(r.at("hex").at("inverted"), 0);
   EXPECT_EQ(r.at("hex").at("degenerate"), 0);
   EXPECT_GT(r.at("hex").at("min_scaled_jacobian").get<double>(), 0.1);
+}
+
+
+// Runs a command on the session; a failure fails the test with the command.
+void expect_ok(Session& session, const json& command) {
+  const Status s = session.execute(command, kMamboJournals);
+  EXPECT_TRUE(s.ok()) << command.dump() << ": " << (s.ok() ? "" : s.error().message);
+}
+
+TEST(MamboJournals, I11oS1BlocksWith61ConformingBlocksAndNoInvertedHex) {
+  const auto model = std::filesystem::path(DUALBLOCK_SHARED_DIR) / "models" / "hexme" / "i11o_s1.step";
+  ASSERT_TRUE(std::filesystem::exists(model)) << model;
+  Session session;
+  const JournalRunResult result = run_journal(session, kMamboJournals / "i11o_s1.jsonl");
+  ASSERT_TRUE(result.status.ok()) << result.status.error().message;
+  json r = session.report();
+  EXPECT_GT(r.at("mesh").at("tets").get<double>(), 0.9 * 150000);
+  ASSERT_EQ(r.at("sheets").size(), 23u);
+  for (const json& s : r.at("sheets")) EXPECT_EQ(s.at("status"), "closed") << s.at("id");
+  // The second hub layer is the bore's boundary sheet at the offset the user chose.
+  EXPECT_DOUBLE_EQ(r.at("sheets")[21].at("offset").get<double>(), 18.5);
+  EXPECT_EQ(r.at("validity").at("valid"), true);
+  EXPECT_EQ(r.at("validity").at("dual_zones"), 146);
+  EXPECT_EQ(r.at("blocks").at("count"), 61);
+  EXPECT_EQ(r.at("blocks").at("conforming"), true) << r.at("blocks").at("problems").dump();
+  EXPECT_EQ(r.at("hex").at("cells"), 61 * 27);
+  EXPECT_EQ(r.at("hex").at("inverted"), 0);
+  EXPECT_EQ(r.at("hex").at("degenerate"), 0);
+
+  // Without the z-plate's z 5.5 split (sheet 23), a block edge joins the two ends of the hub's end
+  // circle across the z-plate (vertices 4, 5 at (63, 36.64, +-8)): it is the straight edge on the end
+  // face, not the 335 degree arc of the circle (which gave 43 inverted hexes).
+  expect_ok(session, {{"cmd", "remove_sheet"}, {"id", 23}});
+  expect_ok(session, {{"cmd", "blocks"}});
+  expect_ok(session, {{"cmd", "hex"}, {"cells", 3}});
+  r = session.report();
+  EXPECT_EQ(r.at("blocks").at("count"), 49);
+  EXPECT_EQ(r.at("blocks").at("conforming"), true) << r.at("blocks").at("problems").dump();
+  EXPECT_EQ(r.at("hex").at("inverted"), 0);
+  EXPECT_GT(r.at("hex").at("min_scaled_jacobian").get<double>(), 0);
+  for (int i = 0; i < 3; ++i) expect_ok(session, {{"cmd", "undo"}});
+
+  // The round end's spoke at y 75 (not 72) puts a zone next to smooth curve 1, where the round end's
+  // cylinder starts: its node goes on the trimmed face, not on the cylinder's far side inside the part
+  // (which left a gap face at (60.9, 46.7, -2.5)).
+  expect_ok(session, {{"cmd", "remove_sheet"}, {"id", 6}});
+  expect_ok(session, {{"cmd", "sheet"}, {"at", {55, 75, 0}}, {"dir", {0, 1, 0}}});
+  expect_ok(session, {{"cmd", "blocks"}});
+  expect_ok(session, {{"cmd", "hex"}, {"cells", 3}});
+  r = session.report();
+  EXPECT_EQ(r.at("blocks").at("count"), 61);
+  EXPECT_EQ(r.at("blocks").at("conforming"), true) << r.at("blocks").at("problems").dump();
+  EXPECT_EQ(r.at("hex").at("inverted"), 0);
 }
 
 }  // namespace
