@@ -169,7 +169,7 @@ ApiResponse Api::run_command(json command) {
   Status ok = execute_locked(command);
   caches_->clear_display();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (cmd == "sheet" || cmd == "boundary_sheet" || cmd == "load" || cmd == "frame" || cmd == "undo" || cmd == "redo")
+  if (cmd == "sheet" || cmd == "boundary_sheet" || cmd == "plane_sheet" || cmd == "load" || cmd == "frame" || cmd == "undo" || cmd == "redo")
     preview_.reset();
   json state = state_locked();
   running_ = false;
@@ -294,7 +294,7 @@ json sheet_summary(const DualSheet& sheet) {
   json stops = json::array();
   for (const auto& stop : sheet.stops)
     stops.push_back({{"reason", to_string(stop.reason)}, {"at", stop.at}, {"message", stop.message}, {"tets", stop.tets}});
-  json summary = {{"kind", sheet.kind == SheetKind::boundary ? "boundary" : "field"},
+  json summary = {{"kind", to_string(sheet.kind)},
                   {"status", sheet.status == SheetStatus::closed ? "closed" : "stopped"},
                   {"tets", sheet.tets().size()},
                   {"triangles", sheet.surface_triangles.size()},
@@ -310,7 +310,7 @@ ApiResponse Api::preview(const json& body) {
   if (!body.is_object() || !body.contains("cmd") || !body["cmd"].is_string())
     return error_response(400, "'preview': give a 'sheet' or 'boundary_sheet' command");
   const std::string cmd = body["cmd"];
-  if (cmd != "sheet" && cmd != "boundary_sheet")
+  if (cmd != "sheet" && cmd != "boundary_sheet" && cmd != "plane_sheet")
     return error_response(400, fmt::format("'preview': '{}' is not a sheet command (sheet, boundary_sheet)", cmd));
   if (auto ok = validate_command(body); !ok) return error_response(400, ok.error().message);
   const auto start = std::chrono::steady_clock::now();
@@ -426,7 +426,7 @@ ApiResponse Api::route(const ApiRequest& request) {
         if (!preview_) return error_response(409, "'accept': there is no sheet preview to accept");
         command = preview_->command;
       }
-      if (command["cmd"] != "sheet" && command["cmd"] != "boundary_sheet")
+      if (command["cmd"] != "sheet" && command["cmd"] != "boundary_sheet" && command["cmd"] != "plane_sheet")
         return error_response(400, "'accept': only sheet and boundary_sheet commands are accepted");
       return run_command(command);
     }

@@ -565,6 +565,10 @@ function boundaryCommand(at) {
   if (!$('boundary-smooth').checked) cmd.follow_smooth = false;
   return cmd;
 }
+function choosePlane() {
+  if (!pick?.axes) { showMessage('pick a point on the part first'); return; }
+  return previewSheet({ cmd: 'plane_sheet', at: pick.at, normal: pick.axes[app.chosenAxis ?? 0] });
+}
 function chooseBoundary() {
   if (!pick) { showMessage('pick a point on the part first'); return; }
   const cmd = boundaryCommand(pick.surfacePoint);
@@ -775,6 +779,7 @@ function updateButtons() {
   $('export').disabled = busy || !has('model');
   for (const b of document.querySelectorAll('button.axis')) b.disabled = busy || !pick?.axes;
   $('boundary-sheet').disabled = busy || !pick;
+  $('plane-sheet').disabled = busy || !pick?.axes;
 }
 
 // ---------- input ----------
@@ -841,6 +846,7 @@ $('clip-offset').addEventListener('input', updateClip);
 $('clip-flip').addEventListener('click', () => { clipFlip = !clipFlip; updateClip(); });
 for (const b of document.querySelectorAll('button.axis')) b.addEventListener('click', () => chooseAxis(Number(b.dataset.axis)));
 $('boundary-sheet').addEventListener('click', chooseBoundary);
+$('plane-sheet').addEventListener('click', choosePlane);
 $('accept').addEventListener('click', accept);
 $('discard').addEventListener('click', discard);
 $('undo').addEventListener('click', () => command('/api/undo', {}, 'undo'));
@@ -874,6 +880,7 @@ window.addEventListener('keydown', (e) => {
   if (mod) return;
   if (['1', '2', '3'].includes(e.key)) { e.preventDefault(); chooseAxis(Number(e.key) - 1); }
   else if (e.key === 'b' || e.key === 'B') chooseBoundary();
+  else if (e.key === 'p' || e.key === 'P') choosePlane();
   else if (e.key === 'Enter') { e.preventDefault(); accept(); }  // not also a click on the focused button
   else if (e.key === 'f' || e.key === 'F') fit();
   else if (e.key === 'c' || e.key === 'C') { $('clip').checked = !$('clip').checked; updateClip(); }

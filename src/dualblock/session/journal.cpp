@@ -38,6 +38,7 @@ const std::map<std::string, std::map<std::string, FieldSpec>>& vocabulary() {
         {"tau", {FieldType::positive_number, false}},
         {"weights", {FieldType::string, false, {"uniform", "cotan"}}}}},
       {"sheet", {{"at", {FieldType::vec3, true}}, {"dir", {FieldType::vec3, true}}}},
+      {"plane_sheet", {{"at", {FieldType::vec3, true}}, {"normal", {FieldType::vec3, true}}}},
       {"boundary_sheet",
        {{"at", {FieldType::vec3, true}}, {"surfaces", {FieldType::id_list, false}}, {"offset", {FieldType::positive_number, false}},
         {"follow_smooth", {FieldType::boolean, false}}}},

@@ -194,7 +194,7 @@ nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets) {
     for (const SheetStop& stop : s.sheet->stops)
       stops.push_back({{"reason", to_string(stop.reason)}, {"at", {stop.at[0], stop.at[1], stop.at[2]}}, {"message", stop.message}});
     list.push_back({{"id", s.id},
-                    {"kind", s.sheet->kind == SheetKind::boundary ? "boundary" : "field"},
+                    {"kind", to_string(s.sheet->kind)},
                     {"tets", s.sheet->tets().size()},
                     {"status", s.sheet->status == SheetStatus::closed ? "closed" : "stopped"},
                     {"stops", stops},

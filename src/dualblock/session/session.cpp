@@ -50,8 +50,7 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
 Status Session::dispatch(const std::string& cmd, const nlohmann::json& command, const std::filesystem::path& base_dir) {
   if (cmd == "load") return load(command, base_dir);
   if (cmd == "frame") return frame(command);
-  if (cmd == "sheet") return add_sheet(command, false);
-  if (cmd == "boundary_sheet") return add_sheet(command, true);
+  if (cmd == "sheet" || cmd == "boundary_sheet" || cmd == "plane_sheet") return add_sheet(command);
   if (cmd == "remove_sheet") return remove_sheet(command);
   if (cmd == "check") return run_check(command);
   if (cmd == "blocks") return run_blocks();
@@ -155,8 +154,10 @@ const BoundaryProjector& Session::projector() {
   return *projector_;
 }
 
-Expected<DualSheet> Session::trace(const nlohmann::json& command, bool boundary) {
-  const char* name = boundary ? "boundary_sheet" : "sheet";
+Expected<DualSheet> Session::trace(const nlohmann::json& command) {
+  const std::string cmd = command.at("cmd").get<std::string>();
+  const bool boundary = cmd == "boundary_sheet";
+  const char* name = cmd.c_str();
   if (!state_.model) return input_error(fmt::format("'{}': no model is loaded (run 'load' first)", name));
   if (!state_.frames) return input_error(fmt::format("'{}': no frame field (run 'frame' first)", name));
   const Vec3 at = vec3_of(command.at("at"));
@@ -171,6 +172,13 @@ Expected<DualSheet> Session::trace(const nlohmann::json& command, bool boundary)
     if (command.contains("follow_smooth")) choice.follow_smooth = command.at("follow_smooth").get<bool>();
     sheet = trace_boundary_sheet(state_.model->mesh, state_.model->geometry, state_.frames->field,
                                  state_.frames->singularities, nearest.face, options_.sheet, choice);
+  } else if (cmd == "plane_sheet") {
+    const Vec3 normal = vec3_of(command.at("normal"));
+    if (!(norm(normal) > 0)) return input_error("'plane_sheet': 'normal' must not be the zero vector");
+    if (!locator().inside(at))
+      return input_error(fmt::format("'plane_sheet': the point {} is outside the part", point_text(at)));
+    sheet = trace_plane_sheet(state_.model->mesh, state_.frames->field, state_.frames->singularities, locator(), at,
+                              normal, options_.sheet);
   } else {
     const Vec3 dir = vec3_of(command.at("dir"));
     if (!(norm(dir) > 0)) return input_error("'sheet': 'dir' must not be the zero vector");
@@ -187,27 +195,28 @@ Expected<DualSheet> Session::trace(const nlohmann::json& command, bool boundary)
 Expected<std::shared_ptr<const DualSheet>> Session::preview_sheet(const nlohmann::json& command) {
   if (auto ok = validate_command(command); !ok) return ok.error();
   const std::string cmd = command.at("cmd").get<std::string>();
-  if (cmd != "sheet" && cmd != "boundary_sheet")
-    return input_error(fmt::format("a preview traces a 'sheet' or 'boundary_sheet' command, not '{}'", cmd));
-  auto sheet = trace(command, cmd == "boundary_sheet");
+  if (cmd != "sheet" && cmd != "boundary_sheet" && cmd != "plane_sheet")
+    return input_error(fmt::format("a preview traces a 'sheet', 'boundary_sheet' or 'plane_sheet' command, not '{}'", cmd));
+  auto sheet = trace(command);
   if (!sheet) return sheet.error();
   auto shared = std::make_shared<const DualSheet>(std::move(*sheet));
   preview_ = Preview{command, shared, state_.frames};
   return std::shared_ptr<const DualSheet>(shared);
 }
 
-Status Session::add_sheet(const nlohmann::json& command, bool boundary) {
+Status Session::add_sheet(const nlohmann::json& command) {
+  const std::string cmd = command.at("cmd").get<std::string>();
   // The sheet just previewed for this command on this field: tracing is deterministic, so it is the
   // sheet a new trace would give.
   if (preview_ && preview_->command == command && preview_->frames == state_.frames && state_.frames) {
     state_.sheets.push_back({state_.next_sheet_id++, preview_->sheet});
     preview_.reset();
   } else {
-    options_.callbacks.report_progress(boundary ? "boundary_sheet" : "sheet", -1);
-    auto sheet = trace(command, boundary);
+    options_.callbacks.report_progress(cmd, -1);
+    auto sheet = trace(command);
     if (!sheet) return sheet.error();
     state_.sheets.push_back({state_.next_sheet_id++, std::make_shared<const DualSheet>(std::move(*sheet))});
-    options_.callbacks.report_progress(boundary ? "boundary_sheet" : "sheet", 1);
+    options_.callbacks.report_progress(cmd, 1);
   }
   state_.check.reset();
   state_.blocks.reset();

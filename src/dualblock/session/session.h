@@ -115,7 +115,7 @@ class Session {
  private:
   Status load(const nlohmann::json& command, const std::filesystem::path& base_dir);
   Status frame(const nlohmann::json& command);
-  Status add_sheet(const nlohmann::json& command, bool boundary);
+  Status add_sheet(const nlohmann::json& command);  // sheet, boundary_sheet or plane_sheet
   Status remove_sheet(const nlohmann::json& command);
   Status run_check(const nlohmann::json& command);
   Status run_blocks();
@@ -123,7 +123,7 @@ class Session {
   Status run_export(const nlohmann::json& command, const std::filesystem::path& base_dir) const;
   Status dispatch(const std::string& cmd, const nlohmann::json& command, const std::filesystem::path& base_dir);
   Status append_to_journal_file(const nlohmann::json& command);
-  Expected<DualSheet> trace(const nlohmann::json& command, bool boundary);
+  Expected<DualSheet> trace(const nlohmann::json& command);
   std::vector<SheetRef> sheet_refs() const;
   // Lazily built per model; they keep references into *model_.
   const TetLocator& locator();

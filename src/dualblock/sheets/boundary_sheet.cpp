@@ -106,15 +106,11 @@ bool BoundaryLayer::contains(const TetMesh& mesh, TetId t) const {
   return false;
 }
 
-}  // namespace sheet_detail
-
-namespace {
-
 // A boundary sheet follows the distance to its surfaces, not the field: around a hole the field's
 // axis stays put while the sheet turns. Its normals are made geometric: each cut's from the outer
 // end of its edge towards the inner (surface) end, each piece's the normal of its cut polygon, both
 // pointing to the surface side, so that sides read from normals agree all around the sheet.
-void orient_by_level_set(const TetMesh& mesh, const sheet_detail::BoundaryLayer& layer, DualSheet& sheet) {
+void orient_by_level_set(const TetMesh& mesh, const BoundaryLayer& layer, DualSheet& sheet) {
   for (EdgeCut& c : sheet.cuts) {
     auto [a, b] = mesh.edge_vertices(c.edge);
     if (!layer.vertex_in(mesh, a)) std::swap(a, b);  // a: the surface side
@@ -143,6 +139,10 @@ void orient_by_level_set(const TetMesh& mesh, const sheet_detail::BoundaryLayer&
     piece.normal = dot(g, towards_surface) >= 0 ? g : -1.0 * g;
   }
 }
+
+}  // namespace sheet_detail
+
+namespace {
 
 // A singular line running along the surface (across the picked normal; a line ending on the
 // surface does not block) must stay wholly on one side: the sheet passes just short of its nearest
@@ -288,7 +288,7 @@ Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryMode
   spec.kind = SheetKind::boundary;
   spec.layer = &layer;
   DualSheet sheet = sheet_detail::run_trace(mesh, field, singularities, options, spec);
-  orient_by_level_set(mesh, layer, sheet);
+  sheet_detail::orient_by_level_set(mesh, layer, sheet);
   sheet.boundary_offset = layer.offset;
   return sheet;
 }

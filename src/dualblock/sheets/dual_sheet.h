@@ -66,7 +66,8 @@ struct SheetOptions {
   int max_face_steps = 64;
 };
 
-enum class SheetKind : std::uint8_t { field, boundary };
+enum class SheetKind : std::uint8_t { field, boundary, plane };
+const char* to_string(SheetKind kind);  // "field", "boundary", "plane"
 enum class SheetStatus : std::uint8_t { closed, stopped };
 
 struct SheetStop {
@@ -187,6 +188,17 @@ Expected<DualSheet> trace_sheet(const TetMesh& mesh, const FrameField& field, co
 Expected<DualSheet> trace_sheet(const TetMesh& mesh, const FrameField& field, const SingularityGraph& singularities,
                                 const TetLocator& locator, const Vec3& point, const Vec3& direction,
                                 const SheetOptions& options = {});
+
+// Plane sheet: the level set {dot(x - point, normal) = 0}, not the field: a geometric cut through
+// the connected piece of the plane that contains `point` (the front crosses exactly the tets the plane
+// separates, from the one holding the point), ending on the boundary. For the places no field sheet
+// reaches: a wall across a wedge whose field runs along its faces. Pieces take the plane's normal; cuts
+// are exact (up to the vertex side rule: a vertex on the plane counts on its positive side). Singular
+// tets are handled as in trace_sheet. Errors: as trace_sheet from a point; a zero normal.
+// Cost: O(#V) for the level set, then O(crossed tets).
+Expected<DualSheet> trace_plane_sheet(const TetMesh& mesh, const FrameField& field, const SingularityGraph& singularities,
+                                      const TetLocator& locator, const Vec3& point, const Vec3& normal,
+                                      const SheetOptions& options = {});
 
 // The nearest regular tet to a singular one: breadth-first over face neighbours through the singular
 // cluster holding `tet`, the regular tet with the closest centroid (ties: lower id). `tet` itself

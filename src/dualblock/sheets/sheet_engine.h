@@ -71,6 +71,10 @@ struct StartSpec {
   const BoundaryLayer* layer = nullptr;  // null: no layer restriction
 };
 
+// Sets the cut and piece normals of a level-set sheet from the level set (towards the layer side):
+// boundary and plane sheets are geometric, whatever the field does.
+void orient_by_level_set(const TetMesh& mesh, const BoundaryLayer& layer, DualSheet& sheet);
+
 // Algorithm 1 from a validated start (regular tet, nonzero direction).
 DualSheet run_trace(const TetMesh& mesh, const FrameField& field, const SingularityGraph& singularities,
                     const SheetOptions& options, const StartSpec& start);

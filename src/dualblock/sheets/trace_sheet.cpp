@@ -25,6 +25,15 @@
 
 namespace dualblock {
 
+const char* to_string(SheetKind kind) {
+  switch (kind) {
+    case SheetKind::field: return "field";
+    case SheetKind::boundary: return "boundary";
+    case SheetKind::plane: return "plane";
+  }
+  return "field";
+}
+
 const char* to_string(SheetStop::Reason reason) {
   switch (reason) {
     case SheetStop::Reason::singular_point: return "singular_point";

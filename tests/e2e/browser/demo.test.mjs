@@ -90,6 +90,12 @@ test('demo part: pick, preview, accept, undo, redo, check, blocks, journal', asy
   assert.match(await page.locator('#preview-info').textContent(), /offset 0\.0500/);
   await page.keyboard.press('Escape');
   await page.waitForFunction(() => !window.dualblock.preview, null, { timeout: 10000 });
+  // P: the plane through the pick normal to the last chosen axis (x here): flat at x = pick.at[0].
+  await page.keyboard.press('p');
+  await page.waitForFunction(() => window.dualblock.preview?.meta.kind === 'plane', null, { timeout: 30000 });
+  assert.equal(await page.evaluate(() => window.dualblock.preview.meta.status), 'closed');
+  await page.keyboard.press('Escape');
+  await page.waitForFunction(() => !window.dualblock.preview, null, { timeout: 10000 });
   await page.fill('#boundary-offset', '');
   await page.fill('#boundary-surfaces', 'x');
   await page.locator('#boundary-surfaces').blur();

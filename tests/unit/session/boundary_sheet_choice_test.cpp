@@ -55,6 +55,22 @@ TEST(BoundarySheetChoice, FollowsTheRoundTopOrStaysOnItsFace) {
   EXPECT_NEAR(bbox(confined)[4], 1.0, 1e-9);
 }
 
+TEST(BoundarySheetChoice, PlaneSheetCutsThePartAlongThePlane) {
+  RoundTopSession t;
+  const json plane = t.sheet({{"cmd", "plane_sheet"}, {"at", {0.3, 0.5, 0.5}}, {"normal", {1, 0, 0}}});
+  EXPECT_EQ(plane.at("kind"), "plane");
+  EXPECT_EQ(plane.at("status"), "closed");
+  EXPECT_NEAR(bbox(plane)[0], 0.3, 1e-9);
+  EXPECT_NEAR(bbox(plane)[3], 0.3, 1e-9);
+  EXPECT_GT(bbox(plane)[5], 1.9);  // up through the round top (z = 1 + sqrt(1 - 0.09) = 1.954)
+  // Undone like any sheet.
+  ASSERT_TRUE(t.session.execute({{"cmd", "undo"}}, t.dir.path()).ok());
+  EXPECT_TRUE(t.session.report().at("sheets").empty());
+  const Status zero = t.session.execute({{"cmd", "plane_sheet"}, {"at", {0.3, 0.5, 0.5}}, {"normal", {0, 0, 0}}}, t.dir.path());
+  ASSERT_FALSE(zero.ok());
+  EXPECT_NE(zero.error().message.find("'normal' must not be the zero vector"), std::string::npos) << zero.error().message;
+}
+
 TEST(BoundarySheetChoice, BadChoicesNameWhatIsWrong) {
   RoundTopSession t;
   const Status unknown = t.session.execute({{"cmd", "boundary_sheet"}, {"at", {1, 0.5, 0.5}}, {"surfaces", {99}}}, t.dir.path());

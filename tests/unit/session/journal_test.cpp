@@ -41,6 +41,10 @@ TEST(Journal, ValidatesCommandsAndFields) {
   EXPECT_TRUE(contains(surfaces.error().message, "'surfaces' must be a list of non-negative integers"))
       << surfaces.error().message;
   EXPECT_FALSE(validate_command(json{{"cmd", "boundary_sheet"}, {"at", {0, 0, 0}}, {"offset", 0}}).ok());
+  EXPECT_TRUE(validate_command(json{{"cmd", "plane_sheet"}, {"at", {0, 0, 0}}, {"normal", {1, 0, 0}}}).ok());
+  auto no_normal = validate_command(json{{"cmd", "plane_sheet"}, {"at", {0, 0, 0}}});
+  ASSERT_FALSE(no_normal.ok());
+  EXPECT_TRUE(contains(no_normal.error().message, "missing field 'normal'")) << no_normal.error().message;
   EXPECT_FALSE(validate_command(json::array({1, 2})).ok());
   EXPECT_FALSE(validate_command(json{{"path", "a"}}).ok());
 }
