@@ -250,10 +250,23 @@ nlohmann::json validity_report(const CheckStage& check) {
 }
 
 nlohmann::json blocks_report(const BlockStructure& b) {
+  // Where each zone's node went and which nodes make each block: a collapsed or gapped block is read
+  // from these (the problems name node ids, which are zone ids).
+  const char* dims[4] = {"vertex", "curve", "surface", "volume"};
+  nlohmann::json nodes = nlohmann::json::array();
+  for (const PrimalNode& n : b.nodes)
+    nodes.push_back(nlohmann::json{{"zone", n.zone},
+                                   {"at", {n.position[0], n.position[1], n.position[2]}},
+                                   {"on", dims[std::min<int>(n.on.dim, 3)]},
+                                   {"id", n.on.id}});
+  nlohmann::json blocks = nlohmann::json::array();
+  for (const Block& block : b.blocks)
+    blocks.push_back({{"dual_node", block.dual_node}, {"nodes", block.nodes}, {"min_corner_jacobian", block.min_corner_jacobian}});
   return {{"count", b.blocks.size()},         {"nodes", b.used_nodes()},
           {"faces", b.faces.size()},          {"boundary_faces", b.boundary_faces()},
           {"edges", b.edges.size()},          {"min_corner_jacobian", b.min_corner_jacobian},
-          {"conforming", b.conforming},       {"problems", b.conformity_problems}};
+          {"conforming", b.conforming},       {"problems", b.conformity_problems},
+          {"node_list", nodes},               {"block_list", blocks}};
 }
 
 std::string format_model_report(const nlohmann::json& r) {
@@ -346,6 +359,23 @@ nlohmann::json hex_report(const HexStage& hex) {
   }
   nlohmann::json counts = nlohmann::json::array();
   for (std::uint32_t c : q.histogram) counts.push_back(c);
+  // Per block: which blocks hold the bad hexes.
+  struct PerBlock {
+    std::uint32_t cells = 0, inverted = 0;
+    double min_sj = std::numeric_limits<double>::infinity();
+  };
+  std::vector<PerBlock> per_block(hex.mesh.blocks.size());
+  for (std::size_t h = 0; h < hex.mesh.hexes.size(); ++h) {
+    const std::uint32_t b = hex.mesh.hex_block[h];
+    if (b >= per_block.size()) continue;
+    ++per_block[b].cells;
+    per_block[b].inverted += q.scaled_jacobian[h] <= 0;
+    per_block[b].min_sj = std::min(per_block[b].min_sj, q.scaled_jacobian[h]);
+  }
+  nlohmann::json block_quality = nlohmann::json::array();
+  for (std::size_t b = 0; b < per_block.size(); ++b)
+    block_quality.push_back({{"block", b}, {"cells", per_block[b].cells}, {"inverted", per_block[b].inverted},
+                             {"min_scaled_jacobian", per_block[b].cells ? per_block[b].min_sj : 0.0}});
   return {{"cells", hex.mesh.hexes.size()},
           {"nodes", hex.mesh.points.size()},
           {"blocks", hex.mesh.blocks.size()},
@@ -357,7 +387,8 @@ nlohmann::json hex_report(const HexStage& hex) {
           {"histogram", {{"bins", kQualityHistogramBins}, {"lo", -1.0}, {"hi", 1.0}, {"counts", counts}}},
           {"max_boundary_distance", q.max_boundary_distance},
           {"smoothed", hex.options.smooth},
-          {"worst", worst}};
+          {"worst", worst},
+          {"block_quality", block_quality}};
 }
 
 }  // namespace dualblock

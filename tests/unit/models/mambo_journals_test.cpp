@@ -107,6 +107,15 @@ TEST(MamboJournals, I11oS1BlocksWith61ConformingBlocksAndNoInvertedHex) {
   EXPECT_EQ(r.at("hex").at("cells"), 61 * 27);
   EXPECT_EQ(r.at("hex").at("inverted"), 0);
   EXPECT_EQ(r.at("hex").at("degenerate"), 0);
+  // The per-block figures add up to the mesh's.
+  ASSERT_EQ(r.at("hex").at("block_quality").size(), 61u);
+  double min_sj = 1;
+  for (const json& b : r.at("hex").at("block_quality")) {
+    EXPECT_EQ(b.at("cells"), 27);
+    EXPECT_EQ(b.at("inverted"), 0);
+    min_sj = std::min(min_sj, b.at("min_scaled_jacobian").get<double>());
+  }
+  EXPECT_DOUBLE_EQ(min_sj, r.at("hex").at("min_scaled_jacobian").get<double>());
 
   // Without the z-plate's z 5.5 split (sheet 23), a block edge joins the two ends of the hub's end
   // circle across the z-plate (vertices 4, 5 at (63, 36.64, +-8)): it is the straight edge on the end

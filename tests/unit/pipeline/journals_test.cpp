@@ -65,6 +65,18 @@ TEST(Journals, CubeSixSheetsGiveEightConformingBlocks) {
   EXPECT_EQ(r.at("blocks").at("faces"), 36);
   EXPECT_EQ(r.at("blocks").at("boundary_faces"), 24);
   EXPECT_EQ(r.at("blocks").at("conforming"), true);
+  // One node per zone (the 8 corner zones' on the cube's corners), 8 of them per block.
+  const json& nodes = r.at("blocks").at("node_list");
+  ASSERT_EQ(nodes.size(), 27u);
+  std::size_t on_vertex = 0;
+  for (const json& n : nodes) on_vertex += n.at("on") == "vertex";
+  EXPECT_EQ(on_vertex, 8u);
+  ASSERT_EQ(r.at("blocks").at("block_list").size(), 8u);
+  for (const json& b : r.at("blocks").at("block_list")) {
+    const auto ids = b.at("nodes").get<std::vector<std::uint32_t>>();
+    EXPECT_EQ(std::set<std::uint32_t>(ids.begin(), ids.end()).size(), 8u);
+    for (std::uint32_t id : ids) EXPECT_EQ(nodes[id].at("zone"), id);
+  }
 }
 
 TEST(Journals, CubeTwoSheetsBreakRulesOneAndTwo) {
