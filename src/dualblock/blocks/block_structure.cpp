@@ -1,6 +1,7 @@
 #include "dualblock/blocks/block_structure.h"
 
 #include <algorithm>
+#include <numbers>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -377,11 +378,24 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
         if (side > 0) octant |= 1 << k;
       }
       const int corner = kOctantCorner[octant];
-      if (filled_by[corner] != UINT32_MAX)
-        return input_error(fmt::format("{}: zones {} and {} lie on the same side of all three sheets ({}{}{}); the "
-                                       "sheets do not cross cleanly there",
+      if (filled_by[corner] != UINT32_MAX) {
+        // The usual cause: two of the sheets run side by side (a few tets apart) instead of crossing.
+        std::string why = "the sheets do not cross cleanly there";
+        double closest = 90;
+        for (int i = 0; i < 3; ++i)
+          for (int j = i + 1; j < 3; ++j) {
+            const double angle = std::acos(std::min(1.0, std::abs(dot(plane_normal[i], plane_normal[j])))) * 180 / std::numbers::pi;
+            if (angle < 30 && angle < closest) {
+              closest = angle;
+              why = fmt::format("sheets {} and {} meet at {:.0f} deg there: they run side by side rather than cross "
+                                "(move one of them or remove it)",
+                                node.label[i].sheet, node.label[j].sheet, angle);
+            }
+          }
+        return input_error(fmt::format("{}: zones {} and {} lie on the same side of all three sheets ({}{}{}); {}",
                                        node_text, filled_by[corner], c.zone, octant & 1 ? '+' : '-',
-                                       octant & 2 ? '+' : '-', octant & 4 ? '+' : '-'));
+                                       octant & 2 ? '+' : '-', octant & 4 ? '+' : '-', why));
+      }
       filled_by[corner] = c.zone;
       block.nodes[corner] = c.zone;
     }

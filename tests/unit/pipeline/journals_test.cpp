@@ -193,4 +193,24 @@ TEST(Journals, ZonesCrossedByTwoLinesBreakRuleFive) {
   EXPECT_EQ(lines, (std::set<std::uint32_t>{0, 1, 2, 3}));  // each line in one of the two zones
 }
 
+
+TEST(Journals, SheetsSideBySideAreNamedWhenBlocksFail) {
+  // Two x sheets 0.09 apart (1.5 edges) do not cross: the dual node they seem to make with a third
+  // sheet fails, and the message names the pair.
+  Session session;
+  const auto dir = std::filesystem::path(DUALBLOCK_TEST_DATA_DIR) / "models";
+  for (const json& cmd : {json{{"cmd", "load"}, {"path", "cube.geo"}, {"tets", 20000}}, json{{"cmd", "frame"}},
+                          json{{"cmd", "sheet"}, {"at", {0.47, 0.52, 0.49}}, {"dir", {1, 0, 0}}},
+                          json{{"cmd", "sheet"}, {"at", {0.47, 0.52, 0.49}}, {"dir", {0, 1, 0}}},
+                          json{{"cmd", "sheet"}, {"at", {0.47, 0.52, 0.49}}, {"dir", {0, 0, 1}}},
+                          json{{"cmd", "sheet"}, {"at", {0.56, 0.3, 0.3}}, {"dir", {1, 0, 0}}}, json{{"cmd", "check"}}}) {
+    const Status s = session.execute(cmd, dir);
+    ASSERT_TRUE(s.ok()) << cmd.dump() << ": " << s.error().message;
+  }
+  const Status blocks = session.execute({{"cmd", "blocks"}}, dir);
+  ASSERT_FALSE(blocks.ok());
+  EXPECT_NE(blocks.error().message.find("sheets 1 and 4 meet at 0 deg there: they run side by side"), std::string::npos)
+      << blocks.error().message;
+}
+
 }  // namespace
