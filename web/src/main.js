@@ -338,7 +338,7 @@ async function loadZones() {
 function showValidity(validity) {
   const list = $('violations');
   list.innerHTML = '';
-  if (!validity) { $('check-info').textContent = ''; return; }
+  if (!validity) { $('check-info').textContent = ''; $('check-warnings').innerHTML = ''; return; }
   $('check-info').className = 'info ' + (validity.valid ? 'good' : 'bad');
   $('check-info').textContent = validity.valid
     ? `valid: ${validity.dual_zones} zones, ${validity.dual_nodes} dual nodes`
@@ -356,6 +356,15 @@ function showValidity(validity) {
       app.flewTo = v.at;
     });
     list.appendChild(li);
+  });
+  const warnings = $('check-warnings');
+  warnings.innerHTML = '';
+  (validity.warnings ?? []).forEach((w) => {
+    const li = document.createElement('li');
+    li.textContent = `warning: ${w.message}`;
+    li.title = 'Fly to it';
+    li.addEventListener('click', () => { flyTo(w.at); app.flewTo = w.at; });
+    warnings.appendChild(li);
   });
 }
 

@@ -203,6 +203,32 @@ ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry
   for (auto& rule : by_rule)
     for (auto& v : rule) out.push_back(std::move(v));
   report.valid = out.empty();
+
+  // Sheets grazing a corner: the cut nearest each corner vertex, per sheet.
+  for (const SheetRef& ref : sheets) {
+    std::map<std::uint32_t, double> nearest;  // corner geometric vertex -> distance / edge length
+    for (const EdgeCut& c : ref.sheet->cuts) {
+      const auto ends = mesh.edge_vertices(c.edge);
+      const double len = norm(mesh.point(ends[1]) - mesh.point(ends[0]));
+      if (!(len > 0)) continue;
+      for (VertexId v : ends) {
+        const Classification& cls = geometry.vertex_classification[v.index()];
+        if (cls.dim != 0 || cls.id >= geometry.vertices.size() || !geometry.vertices[cls.id].corner) continue;
+        const double f = norm(c.point - mesh.point(v)) / len;
+        auto [it, inserted] = nearest.try_emplace(cls.id, f);
+        if (!inserted) it->second = std::min(it->second, f);
+      }
+    }
+    for (const auto& [corner, f] : nearest) {
+      if (f >= 0.2) continue;
+      const Vec3& p = geometry.vertices[corner].position;
+      Violation w{0, "", {}, {{"sheet", ref.id}, {"vertex", corner}}, p};
+      w.message = fmt::format("sheet {} passes {:.0f}% of an edge from corner vertex {} at ({:.4g}, {:.4g}, {:.4g}): the "
+                              "corner may land in either zone; move the sheet off it",
+                              ref.id, 100 * f, corner, p[0], p[1], p[2]);
+      report.warnings.push_back(std::move(w));
+    }
+  }
   return report;
 }
 

@@ -30,6 +30,9 @@ struct ValidityReport {
   bool valid = false;
   std::size_t dual_nodes = 0;  // clusters of tets crossed by three sheet pieces
   std::vector<Violation> violations;  // by rule, then zone
+  // Advice that does not make the structure invalid (rule 0): a sheet passing within a fifth of an
+  // edge of a corner vertex (the corner may fall in either zone: its blocks then collapse or invert).
+  std::vector<Violation> warnings;
 };
 
 ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry, const SingularityGraph& singularities,

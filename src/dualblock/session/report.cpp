@@ -241,10 +241,17 @@ nlohmann::json validity_report(const CheckStage& check) {
     nodes.push_back({{"sheets", {n.label[0].sheet, n.label[1].sheet, n.label[2].sheet}},
                      {"tets", n.tets.size()},
                      {"at", {n.centre[0], n.centre[1], n.centre[2]}}});
+  json warnings = json::array();
+  for (const Violation& w : check.validity.warnings) {
+    json entities = json::array();
+    for (const EntityRef& e : w.entities) entities.push_back({{"kind", e.kind}, {"id", e.id}});
+    warnings.push_back({{"message", w.message}, {"entities", entities}, {"at", {w.at[0], w.at[1], w.at[2]}}});
+  }
   return {{"valid", check.validity.valid},
           {"dual_zones", check.dual.zones.size()},
           {"dual_nodes", check.validity.dual_nodes},
           {"violations", violations},
+          {"warnings", warnings},
           {"zone_list", zones},
           {"node_list", nodes}};
 }
@@ -328,6 +335,8 @@ std::string format_model_report(const nlohmann::json& r) {
                        v.at("dual_nodes").get<std::size_t>(), v.at("valid").get<bool>() ? "valid" : "INVALID");
     for (const auto& violation : v.at("violations"))
       out += fmt::format("  rule {}        {}\n", violation.at("rule").get<int>(), violation.at("message").get<std::string>());
+    if (v.contains("warnings"))
+      for (const auto& w : v.at("warnings")) out += fmt::format("  warning       {}\n", w.at("message").get<std::string>());
   }
   if (r.contains("blocks")) {
     const auto& b = r.at("blocks");

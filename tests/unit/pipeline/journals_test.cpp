@@ -213,4 +213,23 @@ TEST(Journals, SheetsSideBySideAreNamedWhenBlocksFail) {
       << blocks.error().message;
 }
 
+
+TEST(Journals, ASheetGrazingCornersIsWarnedAbout) {
+  // The plane x = 0.008 runs an eighth of an edge from the four corners of the face x = 0.
+  Session session;
+  const auto dir = std::filesystem::path(DUALBLOCK_TEST_DATA_DIR) / "models";
+  for (const json& cmd : {json{{"cmd", "load"}, {"path", "cube.geo"}, {"tets", 20000}}, json{{"cmd", "frame"}},
+                          json{{"cmd", "plane_sheet"}, {"at", {0.008, 0.5, 0.5}}, {"normal", {1, 0, 0}}},
+                          json{{"cmd", "sheet"}, {"at", {0.5, 0.5, 0.5}}, {"dir", {1, 0, 0}}}, json{{"cmd", "check"}}}) {
+    const Status s = session.execute(cmd, dir);
+    ASSERT_TRUE(s.ok()) << cmd.dump() << ": " << s.error().message;
+  }
+  const json warnings = session.report().at("validity").at("warnings");
+  ASSERT_EQ(warnings.size(), 4u) << warnings.dump();
+  for (const json& w : warnings) {
+    EXPECT_NE(w.at("message").get<std::string>().find("sheet 1 passes"), std::string::npos) << w.dump();
+    EXPECT_NEAR(w.at("at")[0].get<double>(), 0.0, 1e-12);  // at the corner
+  }
+}
+
 }  // namespace
