@@ -63,6 +63,7 @@ Expected<DualSheet> trace_plane_sheet(const TetMesh& mesh, const FrameField& fie
   spec.layer = &level;
   DualSheet sheet = sheet_detail::run_trace(mesh, field, singularities, options, spec);
   sheet_detail::orient_by_level_set(mesh, level, sheet);
+  sheet.start_normal = n;  // the plane's, not the field axis the engine matched at the start
   return sheet;
 }
 

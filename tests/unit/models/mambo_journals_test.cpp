@@ -1,9 +1,9 @@
 // The MAMBO journals of issue 9 (tests/e2e/mambo), run through a Session as `dualblock run` does.
 // S7 blocks (docs/mambo.md): its journal runs at the paper's tet count (about 6 s on 2 cores) and this
 // test pins the facts of the result: valid, every sheet closed, conforming blocks, a hex mesh without
-// inverted cells. S40 (about 25 s at its 404k tets) and i11o_s1 (about 8 s, with two variants of its
-// journal that once broke the hex mesh) likewise. S34, i06o_m6 and i18o_s22 do not block (see their
-// headers) and are not run here.
+// inverted cells. S40 (about 25 s at its 404k tets), i11o_s1 (about 8 s, with two variants of its
+// journal that once broke the hex mesh) and i18o_s22 (plane sheets at its gusset foot) likewise. S34
+// does not block (see its header) and is not run here.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -141,6 +141,34 @@ TEST(MamboJournals, I11oS1BlocksWith61ConformingBlocksAndNoInvertedHex) {
   EXPECT_EQ(r.at("blocks").at("count"), 61);
   EXPECT_EQ(r.at("blocks").at("conforming"), true) << r.at("blocks").at("problems").dump();
   EXPECT_EQ(r.at("hex").at("inverted"), 0);
+}
+
+
+TEST(MamboJournals, I18oS22BlocksWith93ConformingBlocksAndNoInvertedHex) {
+  const auto model = std::filesystem::path(DUALBLOCK_SHARED_DIR) / "models" / "hexme" / "i18o_s22.step";
+  ASSERT_TRUE(std::filesystem::exists(model)) << model;
+  Session session;
+  const JournalRunResult result = run_journal(session, kMamboJournals / "i18o_s22.jsonl");
+  ASSERT_TRUE(result.status.ok()) << result.status.error().message;
+  const json r = session.report();
+  EXPECT_GT(r.at("mesh").at("tets").get<double>(), 0.9 * 150000);
+  EXPECT_EQ(r.at("singularity").at("points_interior"), 0);
+  ASSERT_EQ(r.at("sheets").size(), 29u);
+  std::size_t planes = 0;
+  for (const json& s : r.at("sheets")) {
+    EXPECT_EQ(s.at("status"), "closed") << s.at("id");
+    planes += s.at("kind") == "plane";
+  }
+  EXPECT_EQ(planes, 2u);  // the gusset wall and the lever web's z 76
+  EXPECT_EQ(r.at("validity").at("valid"), true);
+  EXPECT_EQ(r.at("validity").at("dual_zones"), 220);
+  EXPECT_EQ(r.at("blocks").at("count"), 93);
+  EXPECT_EQ(r.at("blocks").at("conforming"), true) << r.at("blocks").at("problems").dump();
+  EXPECT_GT(r.at("blocks").at("min_corner_jacobian").get<double>(), 0.2);
+  EXPECT_EQ(r.at("hex").at("cells"), 93 * 27);
+  EXPECT_EQ(r.at("hex").at("inverted"), 0);
+  EXPECT_EQ(r.at("hex").at("degenerate"), 0);
+  EXPECT_GT(r.at("hex").at("min_scaled_jacobian").get<double>(), 0.1);
 }
 
 }  // namespace

@@ -30,6 +30,7 @@ TEST(PlaneSheet, IsThePlaneWhateverTheField) {
   auto r = trace_plane_sheet(mesh, field, sing, locator, at, 2.0 * normal);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->kind, SheetKind::plane);
+  EXPECT_NEAR(norm(r->start_normal - normal), 0.0, 1e-12);
   EXPECT_EQ(r->status, SheetStatus::closed);
   for (const EdgeCut& c : r->cuts) EXPECT_NEAR(dot(c.point - at, normal), 0.0, 1e-9);
   for (const SheetTetPiece& p : r->pieces) EXPECT_NEAR(std::abs(dot(p.normal, normal)), 1.0, 1e-9);
