@@ -344,6 +344,7 @@ std::string format_model_report(const nlohmann::json& r) {
                        b.at("count").get<std::size_t>(), b.at("nodes").get<std::size_t>(), b.at("faces").get<std::size_t>(),
                        b.at("boundary_faces").get<std::size_t>(), b.at("min_corner_jacobian").get<double>(),
                        b.at("conforming").get<bool>() ? "conforming" : "NOT conforming");
+    for (const auto& problem : b.at("problems")) out += "  problem       " + problem.get<std::string>() + "\n";
   }
   for (const auto& w : r.at("warnings")) out += "warning         " + w.get<std::string>() + "\n";
   return out;
