@@ -129,31 +129,45 @@ ProjectionResult BoundaryProjector::project_on_curve(CurveId curve, const Vec3& 
   return {nearest.point, norm(nearest.point - p)};
 }
 
+namespace {
+
+// The trimmed projection shared by surfaces and curves: `closest` finds the nearest point of the
+// entity's triangles / segments, `cad` projects on the (untrimmed) CAD entity, `edge` is the length
+// of a triangle's / segment's edge. The CAD's projection of p counts when it lies on the triangles
+// (within a quarter of an edge: the chord error of a resolved curvature is far smaller); else the
+// CAD projection of the nearest triangle point, which stays on the face.
+template <class Closest, class Cad, class Edge>
+ProjectionResult trimmed_projection(const Vec3& p, bool has_cad, const Closest& closest, const Cad& cad, const Edge& edge) {
+  const AabbNearest nearest = closest(p);
+  if (nearest.primitive == std::numeric_limits<std::uint32_t>::max()) {
+    if (!has_cad) return {p, std::numeric_limits<double>::infinity()};
+    const Vec3 q = cad(p);
+    return {q, norm(q - p)};
+  }
+  if (!has_cad) return {nearest.point, norm(nearest.point - p)};
+  const Vec3 q = cad(p);
+  const double h = edge(nearest.primitive);
+  if (closest(q).squared_distance <= 0.0625 * h * h) return {q, norm(q - p)};
+  const Vec3 on_entity = cad(nearest.point);
+  return {on_entity, norm(on_entity - p)};
+}
+
+}  // namespace
+
 ProjectionResult BoundaryProjector::project_on_trimmed_surface(SurfaceId surface, const Vec3& p) const {
   assert(surface.index() < geometry_.surfaces.size());
   if (surface.index() >= geometry_.surfaces.size()) return {p, std::numeric_limits<double>::infinity()};
   const auto& faces = geometry_.surfaces[surface.index()].faces;
   const AabbTree& tree = surface_trees_[surface.index()];
-  auto closest = [&](const Vec3& x) {
-    return tree.nearest(x, [&](std::uint32_t i, const Vec3& y) { return face_closest(mesh_, faces[i], y); });
-  };
-  const AabbNearest nearest = closest(p);
-  if (nearest.primitive == std::numeric_limits<std::uint32_t>::max()) {
-    if (!geometry_.cad) return {p, std::numeric_limits<double>::infinity()};
-    const Vec3 q = geometry_.cad->project_on_surface(surface, p);
-    return {q, norm(q - p)};
-  }
-  if (!geometry_.cad) return {nearest.point, norm(nearest.point - p)};
-  // The CAD surface extends beyond its trimmed face (the cylinder of an arc): its projection counts
-  // when it lies on the face's triangles (within a quarter of their edge length: the chord error of
-  // a resolved curvature is far smaller); else project the closest point of the triangles instead.
-  const Vec3 q = geometry_.cad->project_on_surface(surface, p);
-  const auto v = mesh_.boundary_face_vertices(faces[nearest.primitive]);
-  const double h = (norm(mesh_.point(v[0]) - mesh_.point(v[1])) + norm(mesh_.point(v[1]) - mesh_.point(v[2])) +
-                    norm(mesh_.point(v[2]) - mesh_.point(v[0]))) / 3;
-  if (closest(q).squared_distance <= 0.0625 * h * h) return {q, norm(q - p)};
-  const Vec3 on_face = geometry_.cad->project_on_surface(surface, nearest.point);
-  return {on_face, norm(on_face - p)};
+  return trimmed_projection(
+      p, geometry_.cad != nullptr,
+      [&](const Vec3& x) { return tree.nearest(x, [&](std::uint32_t i, const Vec3& y) { return face_closest(mesh_, faces[i], y); }); },
+      [&](const Vec3& x) { return geometry_.cad->project_on_surface(surface, x); },
+      [&](std::uint32_t i) {
+        const auto v = mesh_.boundary_face_vertices(faces[i]);
+        return (norm(mesh_.point(v[0]) - mesh_.point(v[1])) + norm(mesh_.point(v[1]) - mesh_.point(v[2])) +
+                norm(mesh_.point(v[2]) - mesh_.point(v[0]))) / 3;
+      });
 }
 
 ProjectionResult BoundaryProjector::project_on_trimmed_curve(CurveId curve, const Vec3& p) const {
@@ -161,26 +175,16 @@ ProjectionResult BoundaryProjector::project_on_trimmed_curve(CurveId curve, cons
   if (curve.index() >= geometry_.curves.size()) return {p, std::numeric_limits<double>::infinity()};
   const auto& segments = geometry_.curves[curve.index()].segments;
   const AabbTree& tree = curve_trees_[curve.index()];
-  auto closest = [&](const Vec3& x) {
-    return tree.nearest(x, [&](std::uint32_t i, const Vec3& y) {
-      const Vec3 q = closest_point_on_segment(y, mesh_.point(segments[i][0]), mesh_.point(segments[i][1]));
-      return std::pair<double, Vec3>{squared(q - y), q};
-    });
-  };
-  const AabbNearest nearest = closest(p);
-  if (nearest.primitive == std::numeric_limits<std::uint32_t>::max()) {
-    if (!geometry_.cad) return {p, std::numeric_limits<double>::infinity()};
-    const Vec3 q = geometry_.cad->project_on_curve(curve, p);
-    return {q, norm(q - p)};
-  }
-  if (!geometry_.cad) return {nearest.point, norm(nearest.point - p)};
-  // As for surfaces: the CAD curve may be the whole circle of the arc the model uses.
-  const Vec3 q = geometry_.cad->project_on_curve(curve, p);
-  const auto& seg = segments[nearest.primitive];
-  const double h = norm(mesh_.point(seg[1]) - mesh_.point(seg[0]));
-  if (closest(q).squared_distance <= 0.0625 * h * h) return {q, norm(q - p)};
-  const Vec3 on_curve = geometry_.cad->project_on_curve(curve, nearest.point);
-  return {on_curve, norm(on_curve - p)};
+  return trimmed_projection(
+      p, geometry_.cad != nullptr,
+      [&](const Vec3& x) {
+        return tree.nearest(x, [&](std::uint32_t i, const Vec3& y) {
+          const Vec3 q = closest_point_on_segment(y, mesh_.point(segments[i][0]), mesh_.point(segments[i][1]));
+          return std::pair<double, Vec3>{squared(q - y), q};
+        });
+      },
+      [&](const Vec3& x) { return geometry_.cad->project_on_curve(curve, x); },
+      [&](std::uint32_t i) { return norm(mesh_.point(segments[i][1]) - mesh_.point(segments[i][0])); });
 }
 
 BoundaryProjectionResult BoundaryProjector::project_on_boundary(const Vec3& p) const {

@@ -110,6 +110,26 @@ bool BoundaryLayer::contains(const TetMesh& mesh, TetId t) const {
 // axis stays put while the sheet turns. Its normals are made geometric: each cut's from the outer
 // end of its edge towards the inner (surface) end, each piece's the normal of its cut polygon, both
 // pointing to the surface side, so that sides read from normals agree all around the sheet.
+TetId first_crossed_tet(const TetMesh& mesh, const BoundaryLayer& layer, const SingularityGraph& singularities,
+                        TetId start) {
+  auto crossed = [&](TetId t) {
+    int in = 0;
+    for (int i = 0; i < 4; ++i) in += layer.vertex_in(mesh, mesh.tet_vertex(t, i));
+    return in > 0 && in < 4 && singularities.tet_class[t.index()] == TetSingularity::regular;
+  };
+  if (crossed(start)) return start;
+  std::vector<TetId> bfs{start};
+  std::unordered_set<std::uint32_t> seen{start.value};
+  for (std::size_t i = 0; i < bfs.size(); ++i)
+    for (int f = 0; f < 4; ++f) {
+      const TetId nb = mesh.tet_neighbour(bfs[i], f);
+      if (!nb.valid() || !layer.contains(mesh, nb) || !seen.insert(nb.value).second) continue;
+      if (crossed(nb)) return nb;
+      bfs.push_back(nb);
+    }
+  return TetId();
+}
+
 void orient_by_level_set(const TetMesh& mesh, const BoundaryLayer& layer, DualSheet& sheet) {
   for (EdgeCut& c : sheet.cuts) {
     auto [a, b] = mesh.edge_vertices(c.edge);
@@ -253,33 +273,10 @@ Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryMode
   sheet_detail::exact_distance_in_band(mesh, geometry, layer, layer.distance);
   if (!choice.offset) adjust_offset_to_lines(mesh, singularities, normal, h, options, layer);
   // The face's tet, or (when all its vertices lie on the layer's surfaces, e.g. in a corner) the first
-  // regular tet in breadth-first order over face neighbours inside the layer that the sheet crosses.
-  TetId first = start;
-  {
-    auto crossed = [&](TetId t) {
-      int in = 0;
-      for (int i = 0; i < 4; ++i) in += layer.vertex_in(mesh, mesh.tet_vertex(t, i));
-      return in > 0 && in < 4 && singularities.tet_class[t.index()] == TetSingularity::regular;
-    };
-    if (!crossed(start)) {
-      first = TetId();
-      std::vector<TetId> bfs{start};
-      std::unordered_set<std::uint32_t> seen{start.value};
-      for (std::size_t i = 0; i < bfs.size() && !first.valid(); ++i) {
-        for (int f = 0; f < 4; ++f) {
-          const TetId nb = mesh.tet_neighbour(bfs[i], f);
-          if (!nb.valid() || !layer.contains(mesh, nb) || !seen.insert(nb.value).second) continue;
-          if (crossed(nb)) {
-            first = nb;
-            break;
-          }
-          bfs.push_back(nb);
-        }
-      }
-      if (!first.valid())
-        return input_error(fmt::format("boundary face {}: no tet of its layer has vertices off the surface", face.value));
-    }
-  }
+  // regular tet near it that the sheet crosses.
+  const TetId first = sheet_detail::first_crossed_tet(mesh, layer, singularities, start);
+  if (!first.valid())
+    return input_error(fmt::format("boundary face {}: no tet of its layer has vertices off the surface", face.value));
   sheet_detail::StartSpec spec;
   spec.tet = first;
   spec.point = mesh.tet_centroid(first);

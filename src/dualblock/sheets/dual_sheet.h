@@ -194,7 +194,8 @@ Expected<DualSheet> trace_sheet(const TetMesh& mesh, const FrameField& field, co
 // separates, from the one holding the point), ending on the boundary. For the places no field sheet
 // reaches: a wall across a wedge whose field runs along its faces. Pieces take the plane's normal; cuts
 // are exact (up to the vertex side rule: a vertex on the plane counts on its positive side). Singular
-// tets are handled as in trace_sheet. Errors: as trace_sheet from a point; a zero normal.
+// tets are handled as in trace_sheet; a pick in one starts from the nearest regular tet the plane
+// crosses (the plane is the same). Errors: a point not finite or outside the mesh; a zero normal.
 // Cost: O(#V) for the level set, then O(crossed tets).
 Expected<DualSheet> trace_plane_sheet(const TetMesh& mesh, const FrameField& field, const SingularityGraph& singularities,
                                       const TetLocator& locator, const Vec3& point, const Vec3& normal,

@@ -3,6 +3,7 @@
 // face tracer (Algorithm 2's fieldApprox) and the display surface. Not part of the public API.
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -70,6 +71,16 @@ struct StartSpec {
   SheetKind kind = SheetKind::field;
   const BoundaryLayer* layer = nullptr;  // null: no layer restriction
 };
+
+// The first tet of a level-set sheet: `start` when the level set crosses it and it is regular, else the
+// first such tet in breadth-first order over face neighbours inside the layer; invalid when none.
+TetId first_crossed_tet(const TetMesh& mesh, const BoundaryLayer& layer, const SingularityGraph& singularities,
+                        TetId start);
+
+// The tet holding a picked point. Errors: a point not finite, or outside the mesh (names the nearest tet).
+Expected<TetId> locate_pick(const TetLocator& locator, const Vec3& point);
+
+std::string fmt_point(const Vec3& p);  // "(x, y, z)", 6 significant digits
 
 // Sets the cut and piece normals of a level-set sheet from the level set (towards the layer side):
 // boundary and plane sheets are geometric, whatever the field does.

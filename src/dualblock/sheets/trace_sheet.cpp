@@ -82,11 +82,22 @@ TetId nearest_regular_tet(const TetMesh& mesh, const SingularityGraph& singulari
 }
 
 namespace sheet_detail {
+
+std::string fmt_point(const Vec3& p) { return fmt::format("({:.6g}, {:.6g}, {:.6g})", p[0], p[1], p[2]); }
+
+Expected<TetId> locate_pick(const TetLocator& locator, const Vec3& point) {
+  if (!(std::isfinite(point[0]) && std::isfinite(point[1]) && std::isfinite(point[2])))
+    return input_error(fmt::format("picked point {} is not finite", fmt_point(point)));
+  const TetId t = locator.locate(point);
+  if (!locator.inside(point))
+    return input_error(fmt::format("picked point {} is outside the mesh (nearest tet {})", fmt_point(point),
+                                   t.valid() ? static_cast<long>(t.value) : -1L));
+  return t;
+}
+
 namespace {
 
 using Quat = Eigen::Quaterniond;
-
-std::string fmt_point(const Vec3& p) { return fmt::format("({:.6g}, {:.6g}, {:.6g})", p[0], p[1], p[2]); }
 
 struct Cut {
   EdgeId edge;
@@ -805,14 +816,9 @@ Expected<DualSheet> trace_sheet(const TetMesh& mesh, const FrameField& field, co
 Expected<DualSheet> trace_sheet(const TetMesh& mesh, const FrameField& field, const SingularityGraph& singularities,
                                 const TetLocator& locator, const Vec3& point, const Vec3& direction,
                                 const SheetOptions& options) {
-  if (!(std::isfinite(point[0]) && std::isfinite(point[1]) && std::isfinite(point[2])))
-    return input_error(fmt::format("picked point {} is not finite", sheet_detail::fmt_point(point)));
-  if (!locator.inside(point)) {
-    const TetId n = locator.locate(point);
-    return input_error(fmt::format("picked point {} is outside the mesh (nearest tet {})", sheet_detail::fmt_point(point),
-                                   n.valid() ? static_cast<long>(n.value) : -1L));
-  }
-  const TetId start = locator.locate(point);
+  const Expected<TetId> located = sheet_detail::locate_pick(locator, point);
+  if (!located) return located.error();
+  const TetId start = *located;
   if (Status s = sheet_detail::check_trace_inputs(mesh, field, singularities, start, direction); !s) return s.error();
   sheet_detail::StartSpec spec;
   spec.tet = start;
