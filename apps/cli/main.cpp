@@ -102,7 +102,31 @@ Callbacks make_callbacks(bool quiet) {
 struct CommonOptions {
   bool json = false;
   bool quiet = false;
+  bool trust_geo = false;           // --trust-geo: a .geo may run commands (geo_safety.h)
+  double geo_time_limit_s = 60;     // --geo-time-limit
 };
+
+// The session's options for one CLI command: progress, and how models load.
+SessionOptions session_options(const CommonOptions& common) {
+  SessionOptions options;
+  options.callbacks = make_callbacks(common.quiet);
+  options.load.trust_geo = common.trust_geo;
+  options.load.geo_time_limit_s = common.geo_time_limit_s;
+  return options;
+}
+
+// Numbers CLI11's own checks let through: nan passes "positive" and range checks.
+const CLI::Validator kFinite(
+    [](std::string& text) -> std::string {
+      try {
+        std::size_t used = 0;
+        const double v = std::stod(text, &used);
+        if (used == text.size() && std::isfinite(v)) return {};
+      } catch (...) {
+      }
+      return "must be a finite number, got " + text;
+    },
+    "FINITE");
 
 void print_report(const nlohmann::json& report, bool json) {
   if (json)
@@ -113,8 +137,7 @@ void print_report(const nlohmann::json& report, bool json) {
 
 int run_info(const std::string& model_path, std::optional<std::size_t> tets, std::optional<double> size,
              double feature_angle, std::optional<double> smooth_angle, bool entities, const CommonOptions& common) {
-  SessionOptions options;
-  options.callbacks = make_callbacks(common.quiet);
+  SessionOptions options = session_options(common);
   Session session(options);
   nlohmann::json command = {{"cmd", "load"}, {"path", fs::absolute(model_path).string()}};
   if (tets) command["tets"] = *tets;
@@ -137,8 +160,7 @@ int run_info(const std::string& model_path, std::optional<std::size_t> tets, std
 int run_frame(const std::string& model_path, std::optional<std::size_t> tets, std::optional<double> size,
               std::optional<double> smooth_angle, const std::string& source, std::optional<double> tau,
               const std::string& output, const std::string& lines_output, const CommonOptions& common) {
-  SessionOptions options;
-  options.callbacks = make_callbacks(common.quiet);
+  SessionOptions options = session_options(common);
   Session session(options);
   nlohmann::json load = {{"cmd", "load"}, {"path", fs::absolute(model_path).string()}};
   if (tets) load["tets"] = *tets;
@@ -190,8 +212,7 @@ int run_sheet(const std::string& model_path, std::optional<std::size_t> tets, co
     dir_v = parse_vec3(dir);
     if (!dir_v) return report_error({ErrorKind::usage, "--dir must be three numbers DX,DY,DZ, got '" + dir + "'"});
   }
-  SessionOptions options;
-  options.callbacks = make_callbacks(common.quiet);
+  SessionOptions options = session_options(common);
   Session session(options);
   nlohmann::json load = {{"cmd", "load"}, {"path", fs::absolute(model_path).string()}};
   if (tets) load["tets"] = *tets;
@@ -220,10 +241,10 @@ int write_report(const fs::path& out_dir, const nlohmann::json& report) {
 }
 
 int run_journal_command(const std::string& journal, const std::string& out_dir, const CommonOptions& common) {
-  SessionOptions options;
-  options.callbacks = make_callbacks(common.quiet);
+  SessionOptions options = session_options(common);
   Session session(options);
   const JournalRunResult result = run_journal(session, journal);
+  if (result.torn_line) std::cerr << "warning: " << result.torn_message << "\n";
   const nlohmann::json report = session.report();
   // What ran before a failure is kept: its report and sheets are still written.
   if (!out_dir.empty()) {
@@ -307,14 +328,15 @@ int main(int argc, char** argv) {
   double feature_angle = 30.0;
   auto* info = app.add_subcommand("info", "Load a model, mesh it if it is CAD, and print its report");
   info->add_option("MODEL", model_path, "CAD (.step .stp .igs .iges .brep .geo) or mesh (.msh .vtk .mesh)")->required();
-  auto* tets_opt = info->add_option("--tets", tets, "Target tet count when meshing CAD")->check(CLI::PositiveNumber);
-  info->add_option("--size", size, "Target element size when meshing CAD")->check(CLI::PositiveNumber)->excludes(tets_opt);
+  const auto tets_range = CLI::Range(std::size_t(1), kMaxTets);
+  auto* tets_opt = info->add_option("--tets", tets, "Target tet count when meshing CAD")->check(tets_range);
+  info->add_option("--size", size, "Target element size when meshing CAD")->check(kFinite & CLI::PositiveNumber)->excludes(tets_opt);
   info->add_option("--feature-angle", feature_angle, "Dihedral angle (degrees) of a feature edge for meshes without geometry")
-      ->check(CLI::Range(0.0, 180.0));
+      ->check(kFinite & CLI::Range(0.0, 180.0));
   std::optional<double> smooth_angle;
   const char* smooth_help = "CAD curves whose surfaces meet at less than this (degrees, mean along the curve) are smooth "
                             "(default 30; `info --entities` gives each curve's angle)";
-  info->add_option("--smooth-angle", smooth_angle, smooth_help)->check(CLI::Range(0.0, 179.9));
+  info->add_option("--smooth-angle", smooth_angle, smooth_help)->check(kFinite & CLI::Range(0.0, 179.9));
   info->add_flag("--json", common.json, "Print the report as JSON");
   bool info_entities = false;
   info->add_flag("--entities", info_entities,
@@ -324,15 +346,15 @@ int main(int argc, char** argv) {
   std::string frame_source = "generate", frame_output, lines_output;
   auto* frame = app.add_subcommand("frame", "Compute (or read) the frame field of a model and its singularity graph");
   frame->add_option("MODEL", model_path, "CAD or mesh file")->required();
-  auto* frame_tets = frame->add_option("--tets", tets, "Target tet count when meshing CAD")->check(CLI::PositiveNumber);
-  frame->add_option("--size", size, "Target element size when meshing CAD")->check(CLI::PositiveNumber)->excludes(frame_tets);
+  auto* frame_tets = frame->add_option("--tets", tets, "Target tet count when meshing CAD")->check(tets_range);
+  frame->add_option("--size", size, "Target element size when meshing CAD")->check(kFinite & CLI::PositiveNumber)->excludes(frame_tets);
   frame->add_option("--source", frame_source, "generate, or file (the frames stored in a GMDS .vtk)")
       ->check(CLI::IsMember({"generate", "file"}))
       ->capture_default_str();
-  frame->add_option("--smooth-angle", smooth_angle, smooth_help)->check(CLI::Range(0.0, 179.9));
+  frame->add_option("--smooth-angle", smooth_angle, smooth_help)->check(kFinite & CLI::Range(0.0, 179.9));
   std::optional<double> frame_tau;
   frame->add_option("--tau", frame_tau, "MBO diffusion time, as a factor of the mean edge length squared (default 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(kFinite & CLI::PositiveNumber);
   frame->add_option("-o,--output", frame_output, "Write the field as legacy VTK (axes per vertex, singular tets)");
   frame->add_option("--lines", lines_output, "Write the singular lines and points as VTK polylines");
   frame->add_flag("--json", common.json, "Print the report as JSON");
@@ -341,7 +363,7 @@ int main(int argc, char** argv) {
   bool sheet_boundary = false;
   auto* sheet = app.add_subcommand("sheet", "Trace one dual sheet from a point and a direction");
   sheet->add_option("MODEL", model_path, "CAD or mesh file")->required();
-  sheet->add_option("--tets", tets, "Target tet count when meshing CAD")->check(CLI::PositiveNumber);
+  sheet->add_option("--tets", tets, "Target tet count when meshing CAD")->check(tets_range);
   sheet->add_option("--at", sheet_at, "Start point X,Y,Z (world coordinates)")->required();
   auto* dir_opt = sheet->add_option("--dir", sheet_dir, "Requested sheet normal DX,DY,DZ (the closest frame axis is used)");
   sheet->add_flag("--boundary", sheet_boundary, "A boundary sheet on the surface nearest --at")->excludes(dir_opt);
@@ -373,6 +395,15 @@ int main(int argc, char** argv) {
                     "Where the session writes its journal as it goes (default: dualblock-session-DATE-TIME.jsonl in "
                     "the working folder); resume with dualblock run");
 
+  // Model scripts: every command that loads a model takes them.
+  for (CLI::App* sub : {info, frame, sheet, run, demo, serve}) {
+    sub->add_flag("--trust-geo", common.trust_geo,
+                  "Let a .geo run shell commands and read files outside its folder (refused otherwise)");
+    sub->add_option("--geo-time-limit", common.geo_time_limit_s,
+                    "Seconds a .geo may take to be read before it is stopped (0: no limit; default 60)")
+        ->check(kFinite & CLI::Range(0.0, 1e6));
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -392,7 +423,7 @@ int main(int argc, char** argv) {
     if (*demo) return run_demo(demo_out, common);
     if (*serve) {
       if (!serve_open.empty()) serve_options.open = serve_open;
-      serve_options.session.callbacks = make_callbacks(common.quiet);
+      serve_options.session = session_options(common);
       // Every accepted command is on disk before the UI hears back: an interrupted session resumes.
       fs::path journal_path = serve_journal;
       if (journal_path.empty()) {
@@ -414,7 +445,11 @@ int main(int argc, char** argv) {
       if (!common.quiet)
         std::cerr << "journal: " << journal_path.string() << " (resume with dualblock run " << journal_path.string()
                   << ")\n";
-      return dualblock::server::run_server(serve_options);
+      const int rc = dualblock::server::run_server(serve_options);
+      // It returns only when the start failed: no journal of a session that never served is left.
+      std::error_code ec;
+      fs::remove(journal_path, ec);
+      return rc;
     }
   } catch (const std::exception& e) {
     return report_error(internal_error(std::string("unexpected failure: ") + e.what()));

@@ -1,12 +1,16 @@
 #include "api.h"
 
+#include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
 
 #include "buffers.h"
 #include "dualblock/frame/frame_math.h"
+#include "dualblock/io/atomic_write.h"
+#include "dualblock/io/text_scanner.h"
 #include "dualblock/session/demo_model.h"
 #include "dualblock/session/journal.h"
 
@@ -17,18 +21,42 @@ using json = nlohmann::json;
 
 namespace {
 
+// Request text (a path, a field) may hold invalid UTF-8: it is replaced, never thrown on.
+std::string dump(const json& value) { return value.dump(-1, ' ', false, json::error_handler_t::replace); }
+
 ApiResponse error_response(int status, const std::string& message) {
   ApiResponse r;
   r.status = status;
-  r.body = json{{"error", message}}.dump();
+  r.body = dump(json{{"error", message}});
   return r;
 }
 
 ApiResponse json_response(const json& body, int status = 200) {
   ApiResponse r;
   r.status = status;
-  r.body = body.dump();
+  r.body = dump(body);
   return r;
+}
+
+// Inside the part's bounding box grown by `margin` of its diagonal (a click on the boundary lands
+// just outside it); far points are no point of the part, and their squared distances overflow.
+bool near_box(const TetMesh& mesh, const Vec3& p, double margin) {
+  const auto b = mesh.bounding_box();
+  const double d = margin * std::hypot(b[3] - b[0], b[4] - b[1], b[5] - b[2]);
+  for (int k = 0; k < 3; ++k)
+    if (!(p[k] >= b[k] - d && p[k] <= b[k + 3] + d)) return false;
+  return true;
+}
+
+std::string point_text(const Vec3& p) { return fmt::format("({:.6g}, {:.6g}, {:.6g})", p[0], p[1], p[2]); }
+
+// An optional number field: nullopt when absent, an error message when it is no finite number.
+std::optional<std::string> number_field(const json& body, const char* name, double& out) {
+  if (!body.contains(name)) return std::nullopt;
+  const json& v = body[name];
+  if (!v.is_number() || !std::isfinite(v.get<double>())) return fmt::format("'{}' must be a finite number", name);
+  out = v.get<double>();
+  return std::nullopt;
 }
 
 ApiResponse binary_response(std::string bytes) {
@@ -128,7 +156,7 @@ ApiResponse Api::busy_response() {
                ? std::string("busy: another request is using the session; try again")
                : fmt::format("busy: '{}' is running ({}); one command at a time", progress_.command,
                              progress_.fraction < 0 ? progress_.step : fmt::format("{} {:.0f}%", progress_.step, 100 * progress_.fraction)));
-  r.body = json{{"error", json::parse(r.body)["error"]}, {"busy", true}}.dump();
+  r.body = dump(json{{"error", json::parse(r.body)["error"]}, {"busy", true}});
   return r;
 }
 
@@ -152,6 +180,9 @@ ApiResponse Api::run_command(json command) {
   if (!command.is_object() || !command.contains("cmd") || !command["cmd"].is_string())
     return error_response(400, "a command is a JSON object with a string field 'cmd'");
   const std::string cmd = command["cmd"];
+  // A browser may not lift what the person who started the server decided about model scripts.
+  if (cmd == "load" && command.contains("trust_geo") && command["trust_geo"] == true && !options_.session.load.trust_geo)
+    return error_response(403, "'load': 'trust_geo' is refused: start the server with --trust-geo to let models run commands");
   if ((cmd == "load" || cmd == "export") && command.contains("path") && command["path"].is_string()) {
     auto rel = confine(command["path"].get<std::string>());
     if (!rel) return error_response(403, fmt::format("'{}': {}", cmd, rel.error().message));
@@ -204,7 +235,6 @@ json Api::state_locked() {
 }
 
 ApiResponse Api::state_json() {
-  if (running_) return busy_response();
   std::unique_lock lock(session_mutex_, std::defer_lock);
   if (!lock.try_lock_for(options_.lock_wait)) return busy_response();
   return json_response(state_locked());
@@ -224,7 +254,6 @@ ApiResponse Api::progress_json() {
 }
 
 ApiResponse Api::journal_text(bool absolute) {
-  if (running_) return busy_response();
   std::unique_lock lock(session_mutex_, std::defer_lock);
   if (!lock.try_lock_for(options_.lock_wait)) return busy_response();
   std::string text = fmt::format("# dualblock journal from `dualblock serve`; paths relative to {}\n",
@@ -234,7 +263,7 @@ ApiResponse Api::journal_text(bool absolute) {
       const fs::path p = command["path"].get<std::string>();
       if (p.is_relative()) command["path"] = (work_dir_ / p).lexically_normal().string();
     }
-    text += command.dump() + "\n";
+    text += dump(command) + "\n";
   }
   ApiResponse r;
   r.content_type = "application/x-ndjson";
@@ -248,10 +277,13 @@ ApiResponse Api::pick(const json& body) {
   if (!at) return error_response(400, "'pick': 'at' must be three finite numbers");
   const Model* model = session_->model();
   if (!model) return error_response(409, "'pick': no model is loaded");
-  const TetLocator& locator = session_->tet_locator();
   const TetMesh& mesh = model->mesh;
+  if (!near_box(mesh, *at, 0.05)) return error_response(400, fmt::format("'pick': the point {} is outside the part", point_text(*at)));
+  const TetLocator& locator = session_->tet_locator();
   const bool was_inside = locator.inside(*at);
   TetId tet = locator.locate(*at);
+  if (!tet.valid() || tet.index() >= mesh.num_tets())
+    return error_response(400, fmt::format("'pick': the point {} is outside the part", point_text(*at)));
   Vec3 point = *at;
   if (!was_inside) {
     // A click on the boundary lands on or just outside a face: step towards the nearest tet's centre.
@@ -261,6 +293,8 @@ ApiResponse Api::pick(const json& body) {
       if (locator.inside(point)) break;
     }
     tet = locator.locate(point);
+    if (!tet.valid() || tet.index() >= mesh.num_tets())
+      return error_response(400, fmt::format("'pick': the point {} is outside the part", point_text(*at)));
   }
   const auto v = mesh.tet_vertices(tet);
   std::array<Vec3, 4> x;
@@ -326,7 +360,7 @@ ApiResponse Api::preview(const json& body) {
   return r;
 }
 
-ApiResponse Api::sheet_surface(std::uint32_t id) {
+ApiResponse Api::sheet_surface(std::uint64_t id) {
   for (const auto& s : session_->sheets())
     if (s.id == id) return binary_response(sheet_buffer(*s.sheet, id, sheet_summary(*s.sheet)));
   std::string ids;
@@ -337,17 +371,13 @@ ApiResponse Api::sheet_surface(std::uint32_t id) {
 ApiResponse Api::load_demo(const json& body) {
   const fs::path path = work_dir_ / kDemoModelName;
   std::error_code ec;
-  if (fs::exists(path, ec)) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream text;
-    text << in.rdbuf();
-    if (text.str() != kDemoModelGeo)
+  if (fs::exists(fs::symlink_status(path, ec))) {
+    auto text = read_text_file(path);  // a FIFO or a device put there is refused, not waited on
+    if (!text || *text != kDemoModelGeo)
       return error_response(409, fmt::format("{} exists in the working folder and is not the demo part; load it by name",
                                              kDemoModelName));
-  } else {
-    std::ofstream out(path, std::ios::binary);
-    out << kDemoModelGeo;
-    if (!out) return error_response(500, fmt::format("cannot write {}", path.string()));
+  } else if (auto ok = write_file_atomically(path, kDemoModelGeo); !ok) {
+    return error_response(500, ok.error().message);
   }
   json command = {{"cmd", "load"}, {"path", kDemoModelName}, {"tets", 30000}};
   if (body.is_object() && body.contains("tets")) command["tets"] = body["tets"];
@@ -364,8 +394,14 @@ Status Api::open(const fs::path& model_or_journal) {
     return (!rel.empty() && *rel.begin() != "..") ? rel.generic_string() : fs::weakly_canonical(p).string();
   };
   if (ext == ".jsonl" || ext == ".journal") {
-    auto entries = read_journal(absolute);
+    std::size_t torn = 0;
+    auto entries = read_journal(absolute, &torn);
     if (!entries) return entries.error();
+    if (torn) {
+      std::lock_guard plock(progress_mutex_);
+      messages_.push_back(fmt::format("{}:{}: the last line is incomplete (a write cut short) and was skipped",
+                                      absolute.string(), torn));
+    }
     for (auto& entry : *entries) {
       json command = entry.command;
       if (command.contains("path") && command["path"].is_string()) {
@@ -399,6 +435,7 @@ ApiResponse Api::route(const ApiRequest& request) {
     if (request.content_type.rfind("application/json", 0) != 0)
       return error_response(415, "POST bodies must be JSON (Content-Type: application/json)");
     if (!request.body.empty()) {
+      if (auto ok = check_json_depth(request.body); !ok) return error_response(400, "the request body: " + ok.error().message);
       body = json::parse(request.body, nullptr, false);
       if (body.is_discarded()) return error_response(400, "the request body is not valid JSON");
       if (!body.is_object()) return error_response(400, "the request body must be a JSON object");
@@ -432,8 +469,7 @@ ApiResponse Api::route(const ApiRequest& request) {
     }
   }
 
-  // Everything else reads the session: it waits briefly for a short request, 409 while a command runs.
-  if (running_) return busy_response();
+  // Everything else reads the session: it waits up to lock_wait for the command running, then 409.
   std::unique_lock lock(session_mutex_, std::defer_lock);
   if (!lock.try_lock_for(options_.lock_wait)) return busy_response();
   const Session& s = *session_;
@@ -454,18 +490,22 @@ ApiResponse Api::route(const ApiRequest& request) {
     return binary_response(*caches_->boundary);
   }
   if (get && p == "/api/singularities") {
+    if (auto r = need_model()) return *r;
     if (!s.frames()) return error_response(409, "no frame field (run 'frame' first)");
     if (!caches_->lines) caches_->lines = singularity_buffer(s.model()->mesh, s.frames()->singularities);
     return binary_response(*caches_->lines);
   }
   if (post && p == "/api/frames") {
+    if (auto r = need_model()) return *r;
     if (!s.frames()) return error_response(409, "no frame field (run 'frame' first)");
     const auto at = vec3_field(body, "at");
     if (!at) return error_response(400, "'frames': 'at' must be three finite numbers");
-    const double radius = body.value("radius", 0.0);
-    const auto max = body.value("max", 2000);
-    if (!(radius > 0) || !std::isfinite(radius)) return error_response(400, "'frames': 'radius' must be a positive number");
-    if (max < 1 || max > 200000) return error_response(400, "'frames': 'max' must be in [1, 200000]");
+    double radius = 0, max = 2000;
+    if (auto bad = number_field(body, "radius", radius)) return error_response(400, "'frames': " + *bad);
+    if (auto bad = number_field(body, "max", max)) return error_response(400, "'frames': " + *bad);
+    if (!(radius > 0)) return error_response(400, "'frames': 'radius' must be a positive number");
+    if (!(max >= 1 && max <= 200000) || max != std::floor(max))
+      return error_response(400, "'frames': 'max' must be an integer in [1, 200000]");
     return binary_response(frames_buffer(s.model()->mesh, s.frames()->field, *at, radius, static_cast<std::size_t>(max)));
   }
   if (post && p == "/api/pick") return pick(body);
@@ -481,13 +521,13 @@ ApiResponse Api::route(const ApiRequest& request) {
   if (get && p == "/api/sheets") return json_response(s.model() && s.frames() ? s.report()["sheets"] : json::array());
   if (get && p.rfind("/api/sheets/", 0) == 0) {
     const std::string id_text = p.substr(12);
-    std::uint32_t id = 0;
-    if (id_text.empty() || id_text.size() > 9 || id_text.find_first_not_of("0123456789") != std::string::npos)
+    if (id_text.empty() || id_text.size() > 19 || id_text.find_first_not_of("0123456789") != std::string::npos)
       return error_response(400, fmt::format("'{}' is not a sheet id", id_text));
-    id = static_cast<std::uint32_t>(std::stoul(id_text));
-    return sheet_surface(id);
+    // All 64 bits: 4294967297 is no sheet 1.
+    return sheet_surface(std::stoull(id_text));
   }
   if (get && p == "/api/zones") {
+    if (auto r = need_model()) return *r;
     if (!s.check()) return error_response(409, "no dual zones yet (run 'check' first)");
     if (!caches_->zones) caches_->zones = zones_buffer(s.model()->mesh, s.check()->dual, s.report()["validity"]);
     return binary_response(*caches_->zones);
@@ -496,7 +536,7 @@ ApiResponse Api::route(const ApiRequest& request) {
     if (auto r = need_model()) return *r;
     const auto origin = vec3_field(body, "origin");
     const auto normal = vec3_field(body, "normal");
-    if (!origin || !normal || !(norm(*normal) > 0))
+    if (!origin || !normal || !(norm(*normal) > 0) || !std::isfinite(norm(*normal)))
       return error_response(400, "'section': 'origin' and a non-zero 'normal' must be three finite numbers each");
     return binary_response(section_buffer(s.model()->mesh, *origin, *normal, s.check() ? &s.check()->dual : nullptr));
   }

@@ -73,7 +73,7 @@ class Api {
   ApiResponse journal_text(bool absolute);
   ApiResponse pick(const nlohmann::json& body);
   ApiResponse preview(const nlohmann::json& body);
-  ApiResponse sheet_surface(std::uint32_t id);
+  ApiResponse sheet_surface(std::uint64_t id);
   ApiResponse load_demo(const nlohmann::json& body);
   ApiResponse busy_response();
   // A path of a command confined to the working folder, relative to it; errors name the path.

@@ -1,7 +1,11 @@
 #include "server.h"
 
+#include <condition_variable>
 #include <cstdlib>
+#include <deque>
 #include <iostream>
+#include <list>
+#include <mutex>
 #include <thread>
 
 #include <fmt/format.h>
@@ -30,6 +34,69 @@ fs::path find_web_dir() {
 }
 
 namespace {
+
+// A pool that starts another thread when every one is taken, up to a maximum: a connection held
+// by a slow client (a byte every few seconds keeps httplib's per-read timeout from firing) takes a
+// thread, but never the last one while fewer than `max` connections are open.
+class ElasticThreadPool final : public httplib::TaskQueue {
+ public:
+  ElasticThreadPool(std::size_t ready, std::size_t max) : max_(std::max(ready, max)) {
+    std::lock_guard lock(mutex_);
+    for (std::size_t i = 0; i < ready; ++i) start_thread();
+  }
+  ~ElasticThreadPool() override { shutdown(); }
+
+  void enqueue(std::function<void()> fn) override {
+    {
+      std::lock_guard lock(mutex_);
+      jobs_.push_back(std::move(fn));
+      if (idle_ < jobs_.size() && threads_.size() < max_) start_thread();
+    }
+    cv_.notify_one();
+  }
+
+  void shutdown() override {
+    {
+      std::lock_guard lock(mutex_);
+      if (stopping_) return;
+      stopping_ = true;
+    }
+    cv_.notify_all();
+    for (auto& t : threads_)
+      if (t.joinable()) t.join();
+  }
+
+ private:
+  void start_thread() { threads_.emplace_back([this] { work(); }); }  // under mutex_
+  void work() {
+    for (;;) {
+      std::function<void()> fn;
+      {
+        std::unique_lock lock(mutex_);
+        ++idle_;
+        cv_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
+        --idle_;
+        if (jobs_.empty()) return;  // stopping, and nothing left
+        fn = std::move(jobs_.front());
+        jobs_.pop_front();
+      }
+      try {
+        fn();
+      } catch (...) {
+        // httplib catches what handlers throw; nothing may end a worker.
+      }
+    }
+  }
+
+  const std::size_t max_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::list<std::thread> threads_;
+  std::deque<std::function<void()>> jobs_;
+  std::size_t idle_ = 0;
+  bool stopping_ = false;
+};
+
 constexpr const char* kNoUiPage =
     "<!doctype html><meta charset=utf-8><title>dualblock</title><p>The browser UI is not built: run "
     "<code>scripts/setup</code> and <code>scripts/build</code> (it builds <code>web/</code> with vite). "
@@ -49,8 +116,12 @@ struct HttpServer::Impl {
 
 HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
   auto& svr = impl_->server;
-  const int threads = std::max(2, impl_->options.threads);
-  svr.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
+  const auto threads = static_cast<std::size_t>(std::max(2, impl_->options.threads));
+  const auto max_threads = static_cast<std::size_t>(std::max(impl_->options.max_threads, impl_->options.threads));
+  svr.new_task_queue = [threads, max_threads] { return new ElasticThreadPool(threads, max_threads); };
+  svr.set_read_timeout(impl_->options.read_timeout_s, 0);
+  svr.set_write_timeout(impl_->options.read_timeout_s, 0);
+  svr.set_keep_alive_timeout(impl_->options.keep_alive_timeout_s);
   // httplib rejects larger bodies itself (413) before reading them; the Api checks again.
   svr.set_payload_max_length(impl_->options.max_body_bytes);
   // Debian's build brotli-compresses text at its slowest level when the browser offers it: every
@@ -60,29 +131,30 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>(std
     headers.erase("Accept-Encoding");
     return httplib::Server::HandlerResponse::Unhandled;
   });
-  auto handler = [this](const httplib::Request& req, httplib::Response& res) {
-    ApiRequest request;
-    request.method = req.method;
-    request.path = req.path;
-    request.body = req.body;
-    request.content_type = req.get_header_value("Content-Type");
-    for (const auto& [k, v] : req.params) request.query[k] = v;
-    ApiResponse response = impl_->api.handle(request);
-    res.status = response.status;
-    for (const auto& [k, v] : response.headers) res.set_header(k, v);
-    res.set_header("Cache-Control", "no-store");
-    res.set_content(std::move(response.body), response.content_type);
+  auto handler = [this](const httplib::Request& req, httplib::Response& res) noexcept {
+    try {
+      serve_api(req, res);
+    } catch (...) {
+      // The last resort: a 500 with a message, and the server keeps serving.
+      res.status = 500;
+      res.set_content(R"({"error":"unexpected failure"})", "application/json");
+    }
   };
   svr.Get("/api/.*", handler);
   svr.Post("/api/.*", handler);
-  svr.Put("/api/.*", handler);
-  svr.Delete("/api/.*", handler);
+  // Every other method is answered 405 by the Api, not 404 by httplib.
+  svr.Put("/.*", handler);
+  svr.Delete("/.*", handler);
+  svr.Patch("/.*", handler);
+  svr.Options("/.*", handler);
   svr.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;
+    // The path may hold invalid UTF-8 (GET /%ff): replaced, never thrown on.
     const std::string message = res.status == 413   ? "request body over the size limit"
                                 : res.status == 404 ? fmt::format("not found: {}", req.path)
                                                     : fmt::format("HTTP {}", res.status);
-    res.set_content(nlohmann::json{{"error", message}}.dump(), "application/json");
+    res.set_content(nlohmann::json{{"error", message}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
+                    "application/json");
   });
   svr.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
     res.status = 500;
@@ -95,6 +167,22 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>(std
     svr.set_file_extension_and_mimetype_mapping("mjs", "text/javascript");
   } else {
     svr.Get("/", [](const httplib::Request&, httplib::Response& res) { res.set_content(kNoUiPage, "text/html"); });
+  }
+}
+
+void HttpServer::serve_api(const httplib::Request& req, httplib::Response& res) {
+  {
+    ApiRequest request;
+    request.method = req.method;
+    request.path = req.path;
+    request.body = req.body;
+    request.content_type = req.get_header_value("Content-Type");
+    for (const auto& [k, v] : req.params) request.query[k] = v;
+    ApiResponse response = impl_->api.handle(request);
+    res.status = response.status;
+    for (const auto& [k, v] : response.headers) res.set_header(k, v);
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(std::move(response.body), response.content_type);
   }
 }
 
@@ -130,17 +218,18 @@ void HttpServer::stop() {
 
 int run_server(const ServerOptions& options) {
   HttpServer server(options);
+  // The port first: a taken one is told before a model takes minutes to load.
+  auto port = server.start();
+  if (!port) {
+    std::cerr << "dualblock: error: " << port.error().message << "\n";
+    return 4;
+  }
   if (options.open) {
     std::cerr << "dualblock serve: opening " << options.open->string() << "\n";
     if (auto ok = server.api().open(*options.open); !ok) {
       std::cerr << "dualblock: error: " << ok.error().message << "\n";
       return ok.error().kind == ErrorKind::internal ? 4 : 3;
     }
-  }
-  auto port = server.start();
-  if (!port) {
-    std::cerr << "dualblock: error: " << port.error().message << "\n";
-    return 4;
   }
   if (find_web_dir().empty() && options.web_dir.empty())
     std::cerr << "warning: the browser UI is not built (run scripts/build); serving the API only\n";

@@ -8,6 +8,11 @@
 
 #include "api.h"
 
+namespace httplib {
+struct Request;
+struct Response;
+}  // namespace httplib
+
 namespace dualblock::server {
 
 struct ServerOptions {
@@ -17,7 +22,10 @@ struct ServerOptions {
   std::filesystem::path web_dir;   // the built UI; default: found next to the build (see find_web_dir)
   std::optional<std::filesystem::path> open;  // a model or journal to run first
   std::size_t max_body_bytes = 1 << 20;
-  int threads = 8;
+  int threads = 8;            // kept ready; more start while all are taken, up to max_threads
+  int max_threads = 128;      // connections served at once: slow clients cannot take them all
+  int read_timeout_s = 5;     // one read of a request (a client that sends nothing is dropped)
+  int keep_alive_timeout_s = 5;
   SessionOptions session;
 };
 
@@ -39,6 +47,7 @@ class HttpServer {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  void serve_api(const httplib::Request& req, httplib::Response& res);
 };
 
 // Opens options.open (if any), prints the URL on stdout, serves until the process is stopped.

@@ -6,12 +6,35 @@
 
 namespace dualblock {
 
-// Writes `content` to a temporary file beside `path`, flushes it, then renames it over `path`:
-// a reader never sees a half-written file. Errors name the path.
+// Writes `content` to a temporary file created exclusively beside `path` (O_CREAT|O_EXCL|O_NOFOLLOW,
+// a fresh random name: an existing file or symbolic link there is never opened), fsyncs it, renames
+// it over `path` and fsyncs the folder: a reader never sees a half-written file, and a failure
+// (full disk, read-only folder) leaves neither `path` changed nor a temporary file. Errors name the path.
 Status write_file_atomically(const std::filesystem::path& path, std::string_view content);
 
+// A private folder (mode 0700, fresh random name) beside `path` for a writer that needs a file name
+// (CGNS/HDF5): nobody else can place a link in it. Removed with what it holds by the destructor.
+class PrivateTempDir {
+ public:
+  static Expected<PrivateTempDir> create_beside(const std::filesystem::path& path);
+  PrivateTempDir(PrivateTempDir&& other) noexcept : dir_(std::move(other.dir_)) { other.dir_.clear(); }
+  PrivateTempDir& operator=(PrivateTempDir&&) = delete;
+  PrivateTempDir(const PrivateTempDir&) = delete;
+  ~PrivateTempDir();
+  const std::filesystem::path& path() const { return dir_; }
+
+ private:
+  explicit PrivateTempDir(std::filesystem::path dir) : dir_(std::move(dir)) {}
+  std::filesystem::path dir_;
+};
+
+// fsyncs `file`, renames it over `target` and fsyncs the folder. Errors name `target`.
+Status sync_and_rename(const std::filesystem::path& file, const std::filesystem::path& target);
+
 // Appends `line` and a newline to `path` (created if missing) in one write, then fsyncs: once it
-// returns Ok the line survives a crash. Errors name the path.
+// returns Ok the line survives a crash. When the write or the sync fails (a full disk), the file is
+// truncated back to its length before the call, so no partial line is ever left for the next one to
+// be glued to. Errors name the path.
 Status append_line_synced(const std::filesystem::path& path, std::string_view line);
 
 }  // namespace dualblock

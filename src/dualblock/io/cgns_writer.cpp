@@ -1,5 +1,7 @@
 #include "dualblock/io/cgns_writer.h"
 
+#include "dualblock/io/atomic_write.h"
+
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -234,11 +236,15 @@ Status write_hex_cgns(const std::filesystem::path& path, const HexMesh& mesh, co
   families.erase(std::unique(families.begin(), families.end()), families.end());
 
   const std::lock_guard<std::mutex> lock(cgns_mutex());
-  const std::filesystem::path tmp = path.string() + ".tmp";
+  // HDF5 opens the file by name: it is made in a private folder where no link can be placed.
+  auto private_dir = PrivateTempDir::create_beside(path);
+  if (!private_dir) return private_dir.error();
+  const std::filesystem::path tmp = private_dir->path() / "mesh.cgns";
   int fn = -1;
   const auto cg_fail = [&](const char* what) {
     const std::string reason = cg_get_error();
     if (fn >= 0) cg_close(fn);
+    fn = -1;
     std::remove(tmp.c_str());
     return input_error(fmt::format("{}: cannot write CGNS ({}): {}", path.string(), what, reason));
   };
@@ -306,13 +312,7 @@ Status write_hex_cgns(const std::filesystem::path& path, const HexMesh& mesh, co
   const int closed = cg_close(fn);
   fn = -1;
   if (closed != CG_OK) return cg_fail("close");
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    return input_error(fmt::format("{}: cannot write: {}", path.string(), ec.message()));
-  }
-  return Ok{};
+  return sync_and_rename(tmp, path);
 }
 
 }  // namespace dualblock

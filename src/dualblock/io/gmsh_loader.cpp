@@ -12,7 +12,9 @@
 
 #include "dualblock/geometry/feature_detection.h"
 #include "dualblock/geometry/topology_from_labels.h"
+#include "dualblock/io/geo_safety.h"
 #include "dualblock/io/gmsh_session.h"
+#include "dualblock/io/text_scanner.h"
 
 namespace dualblock {
 
@@ -375,12 +377,17 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
                                const Callbacks& callbacks) {
   const auto start = Clock::now();
   const std::string file = path.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return input_error(file + ": no such file");
-  if (std::filesystem::is_directory(path, ec)) return input_error(file + ": is a directory, not a model file");
+  if (auto ok = check_input_file(path); !ok) return ok.error();
   if (options.size && !(*options.size > 0 && std::isfinite(*options.size)))
     return input_error(fmt::format("{}: the element size must be positive, got {}", file, *options.size));
   if (options.target_tets && *options.target_tets == 0) return input_error(file + ": the target tet count must be positive");
+  if (options.target_tets && *options.target_tets > kMaxTets)
+    return input_error(fmt::format("{}: {} tets is over the limit of {} tets", file, *options.target_tets, kMaxTets));
+  const std::string extension = lower_extension(path);
+  if (extension == ".geo" && !options.trust_geo)
+    if (auto ok = check_geo_script(path); !ok) return ok.error();
+  if (extension == ".msh")
+    if (auto ok = check_msh_header(path); !ok) return ok.error();
 
   const bool cad = is_cad_extension(path);
   auto session = GmshSession::acquire();
@@ -417,6 +424,9 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
       gmsh::model::occ::importShapes(file, imported, /*highestDimOnly=*/true);
       gmsh::model::occ::synchronize();
     } else {
+      // A script that never ends stops in a child process, not here.
+      if (ext == ".geo" && !options.trust_geo && options.geo_time_limit_s > 0)
+        if (auto ok = dry_run_geo(path, options.geo_time_limit_s); !ok) return fail(ok.error().message.substr(file.size() + 2));
       // merge, not open: open would clear the other models (kept for CAD projection).
       gmsh::merge(file);
     }
@@ -428,9 +438,7 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
 
     if (cad) {
       double size = 0;
-      if (options.size) {
-        size = *options.size;
-      } else {
+      {
         double volume = 0;
         try {
           volume = cad_volume(volumes);
@@ -445,7 +453,13 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
           gmsh::model::getBoundingBox(-1, -1, x0, y0, z0, x1, y1, z1);
           volume = (x1 - x0) * (y1 - y0) * (z1 - z0);
         }
-        size = size_for_target_tets(volume, options.target_tets.value_or(options.default_target_tets));
+        size = options.size ? *options.size
+                            : size_for_target_tets(volume, options.target_tets.value_or(options.default_target_tets));
+        // A tiny size would mesh for hours (or gmsh would quietly clamp it): refused with the count.
+        const double expected = 4.7 * volume / (size * size * size);
+        if (options.size && volume > 0 && !(expected <= static_cast<double>(kMaxTets)))
+          return fail(fmt::format("the element size {:g} gives about {:.3g} tets, over the limit of {} tets", size,
+                                  expected, kMaxTets));
       }
       gmsh::model::mesh::clear();
       set_meshing_options(options, size);

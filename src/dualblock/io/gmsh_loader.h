@@ -11,6 +11,10 @@
 
 namespace dualblock {
 
+// The most tets a load may ask gmsh for (`tets`, or a `size` that gives about as many): a mesh
+// this big and its frame field fit in about 8 GB; more would mesh for hours.
+inline constexpr std::size_t kMaxTets = 5'000'000;
+
 struct GmshLoadOptions {
   // CAD only. Target tet count: the size is h = (4.7 V / N)^(1/3) for a part of volume V
   // (gmsh's Delaunay gives about 4.7 V / h^3 tets). Ignored when `size` is set.
@@ -23,6 +27,10 @@ struct GmshLoadOptions {
   TetMeshBuildOptions mesh;
   // Discrete fallback for a .msh without boundary triangles.
   double feature_angle_deg = 30.0;
+  // A .geo may run shell commands, read and write files: refused unless trusted (geo_safety.h).
+  bool trust_geo = false;
+  // An untrusted .geo still being parsed after this many seconds is stopped (0: no limit).
+  double geo_time_limit_s = 60;
 };
 
 // Tet element size giving about `target_tets` tets for a part of volume `volume`.

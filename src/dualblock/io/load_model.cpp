@@ -9,6 +9,7 @@
 #include "dualblock/geometry/feature_detection.h"
 #include "dualblock/geometry/topology_from_labels.h"
 #include "dualblock/io/medit_reader.h"
+#include "dualblock/io/text_scanner.h"
 #include "dualblock/io/vtk_reader.h"
 
 namespace dualblock {
@@ -94,9 +95,7 @@ Expected<Model> load_model(const std::filesystem::path& path, const LoadOptions&
   const auto start = std::chrono::steady_clock::now();
   const std::string file = path.string();
   const std::string ext = lower_extension(path);
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return input_error(file + ": no such file");
-  if (std::filesystem::is_directory(path, ec)) return input_error(file + ": is a directory, not a model file");
+  if (auto ok = check_input_file(path); !ok) return ok.error();
 
   if (is_cad_extension(path) || is_gmsh_mesh_extension(path)) return load_with_gmsh(path, options, callbacks);
 

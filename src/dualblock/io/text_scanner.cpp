@@ -10,6 +10,10 @@
 #include <sstream>
 #include <system_error>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 namespace dualblock {
 
 namespace {
@@ -136,36 +140,67 @@ std::string located_message(const std::filesystem::path& file, std::size_t line,
   return s;
 }
 
-Expected<std::string> read_text_file(const std::filesystem::path& path) {
-  namespace fs = std::filesystem;
-  const std::string name = path.string();
-  std::error_code ec;
-  const fs::file_status st = fs::status(path, ec);
-  if (ec || !fs::exists(st)) return input_error(name + ": cannot open: no such file");
-  if (fs::is_directory(st)) return input_error(name + ": cannot open: it is a directory, not a file");
+namespace {
+std::string regular_file_problem(const struct stat& st) {
+  if (S_ISDIR(st.st_mode)) return "is a directory, not a file";
+  if (S_ISFIFO(st.st_mode)) return "is not a regular file (a FIFO); refused";
+  if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) return "is not a regular file (a device); refused";
+  if (S_ISSOCK(st.st_mode)) return "is not a regular file (a socket); refused";
+  if (!S_ISREG(st.st_mode)) return "is not a regular file; refused";
+  return {};
+}
+}  // namespace
 
-  errno = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    return input_error(name + ": cannot open: " + (err != 0 ? std::strerror(err) : "unreadable file"));
+Status check_input_file(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  if (name.find('\0') != std::string::npos) return input_error("the path holds a NUL character");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT || errno == ENOTDIR) return input_error(name + ": no such file");
+    return input_error(name + ": cannot open: " + std::strerror(errno));
+  }
+  if (auto problem = regular_file_problem(st); !problem.empty()) return input_error(name + ": " + problem);
+  return Ok{};
+}
+
+Expected<std::string> read_text_file(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  if (auto ok = check_input_file(path); !ok) return ok.error();
+  // O_NONBLOCK: opening a FIFO put there since the check must not wait for a writer.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return input_error(name + ": cannot open: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const std::string reason = std::strerror(errno);
+    ::close(fd);
+    return input_error(name + ": cannot open: " + reason);
+  }
+  if (auto problem = regular_file_problem(st); !problem.empty()) {
+    ::close(fd);
+    return input_error(name + ": " + problem);
   }
   std::string text;
-  if (fs::is_regular_file(st)) {
-    const auto size = fs::file_size(path, ec);
-    if (!ec) {
-      text.resize(static_cast<std::size_t>(size));
-      in.read(text.data(), static_cast<std::streamsize>(size));
-      text.resize(static_cast<std::size_t>(in.gcount()));  // the file may shrink while we read
-      if (in.bad()) return input_error(name + ": cannot read the file");
-      return text;
-    }
+  try {
+    text.resize(static_cast<std::size_t>(st.st_size));
+  } catch (const std::exception&) {
+    ::close(fd);
+    return input_error(name + ": not enough memory to read the file");
   }
-  // Not a regular file (a pipe, say): no size to trust.
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) return input_error(name + ": cannot read the file");
-  return std::move(buffer).str();
+  std::size_t got = 0;
+  while (got < text.size()) {
+    const ssize_t n = ::read(fd, text.data() + got, text.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const std::string reason = std::strerror(errno);
+      ::close(fd);
+      return input_error(name + ": cannot read the file: " + reason);
+    }
+    if (n == 0) break;  // the file shrank while we read
+    got += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  text.resize(got);
+  return text;
 }
 
 }  // namespace dualblock

@@ -57,7 +57,14 @@ std::string shown(std::string_view token);
 // "FILE:LINE: message".
 std::string located_message(const std::filesystem::path& file, std::size_t line, std::string_view message);
 
-// The whole file. Errors (input): "FILE: cannot open: ...", including a directory.
+// A model or journal must be a regular file (a link to one is fine): a FIFO would block the
+// reader, a device (/dev/zero) never ends, a directory is no file. Checked before anything reads it.
+// Errors (input): "FILE: no such file", "FILE: is a directory, not a file", "FILE: is not a regular
+// file (a FIFO, device or socket)".
+Status check_input_file(const std::filesystem::path& path);
+
+// The whole file, read through one descriptor opened without blocking and checked to be a regular
+// file (so a FIFO swapped in after check_input_file is refused too). Errors (input): "FILE: ...".
 Expected<std::string> read_text_file(const std::filesystem::path& path);
 
 // Thrown inside a reader and turned into an input_error at its boundary; never leaves a reader.

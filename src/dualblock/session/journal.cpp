@@ -1,5 +1,6 @@
 #include "dualblock/session/journal.h"
 
+#include "dualblock/io/gmsh_loader.h"
 #include "dualblock/io/text_scanner.h"
 
 #include <map>
@@ -21,19 +22,21 @@ struct FieldSpec {
   FieldType type;
   bool required;
   std::vector<std::string> choices = {};  // allowed values of a string field (empty: any)
+  std::int64_t max = 0;                   // largest value of an integer field (0: no limit but int64)
 };
 
 const std::map<std::string, std::map<std::string, FieldSpec>>& vocabulary() {
   static const std::map<std::string, std::map<std::string, FieldSpec>> commands = {
       {"load",
        {{"path", {FieldType::string, true}},
-        {"tets", {FieldType::positive_integer, false}},
+        {"tets", {FieldType::positive_integer, false, {}, static_cast<std::int64_t>(kMaxTets)}},
         {"size", {FieldType::positive_number, false}},
         {"feature_angle", {FieldType::positive_number, false}},
-        {"smooth_angle", {FieldType::positive_number, false}}}},
+        {"smooth_angle", {FieldType::positive_number, false}},
+        {"trust_geo", {FieldType::boolean, false}}}},
       {"frame",
        {{"source", {FieldType::string, false, {"generate", "file"}}},
-        {"iterations", {FieldType::positive_integer, false}},
+        {"iterations", {FieldType::positive_integer, false, {}, kMaxFrameIterations}},
         {"tolerance", {FieldType::positive_number, false}},
         {"tau", {FieldType::positive_number, false}},
         {"weights", {FieldType::string, false, {"uniform", "cotan"}}}}},
@@ -42,12 +45,12 @@ const std::map<std::string, std::map<std::string, FieldSpec>>& vocabulary() {
       {"boundary_sheet",
        {{"at", {FieldType::vec3, true}}, {"surfaces", {FieldType::id_list, false}}, {"offset", {FieldType::positive_number, false}},
         {"follow_smooth", {FieldType::boolean, false}}}},
-      {"remove_sheet", {{"id", {FieldType::positive_integer, true}}}},
+      {"remove_sheet", {{"id", {FieldType::positive_integer, true, {}, kMaxSheetId}}}},
       {"check", {{"relax_3_5", {FieldType::boolean, false}}}},
       {"blocks", {}},
       {"hex",
        {{"size", {FieldType::positive_number, false}},
-        {"cells", {FieldType::positive_integer, false}},
+        {"cells", {FieldType::positive_integer, false, {}, kMaxHexCells}},
         {"smooth", {FieldType::boolean, false}}}},
       {"export", {{"path", {FieldType::string, true}}}},
       {"undo", {}},
@@ -70,20 +73,25 @@ const char* type_name(FieldType t) {
   return "?";
 }
 
+// An integer that fits in int64 (an unsigned one above it does not).
+bool is_int64(const nlohmann::json& v) {
+  return v.is_number_integer() && (!v.is_number_unsigned() || v.get<std::uint64_t>() <= static_cast<std::uint64_t>(INT64_MAX));
+}
+
 bool has_type(const nlohmann::json& v, FieldType t) {
   switch (t) {
     case FieldType::string: return v.is_string();
-    case FieldType::positive_integer: return v.is_number_integer() && v.get<std::int64_t>() > 0;
-    case FieldType::nonnegative_integer: return v.is_number_integer() && v.get<std::int64_t>() >= 0;
-    case FieldType::positive_number: return v.is_number() && v.get<double>() > 0;
-    case FieldType::number: return v.is_number();
+    case FieldType::positive_integer: return is_int64(v) && v.get<std::int64_t>() > 0;
+    case FieldType::nonnegative_integer: return is_int64(v) && v.get<std::int64_t>() >= 0;
+    case FieldType::positive_number: return v.is_number() && v.get<double>() > 0 && std::isfinite(v.get<double>());
+    case FieldType::number: return v.is_number() && std::isfinite(v.get<double>());
     case FieldType::boolean: return v.is_boolean();
     case FieldType::vec3:
       return v.is_array() && v.size() == 3 &&
              std::all_of(v.begin(), v.end(), [](const nlohmann::json& x) { return x.is_number() && std::isfinite(x.get<double>()); });
     case FieldType::id_list:
       return v.is_array() && std::all_of(v.begin(), v.end(), [](const nlohmann::json& x) {
-               return x.is_number_integer() && x.get<std::int64_t>() >= 0 && x.get<std::int64_t>() <= UINT32_MAX - 1;
+               return is_int64(x) && x.get<std::int64_t>() >= 0 && x.get<std::int64_t>() <= UINT32_MAX - 1;
              });
   }
   return false;
@@ -113,6 +121,9 @@ Status validate_command(const nlohmann::json& command) {
     if (!has_type(value, field->second.type))
       return input_error(fmt::format("'{}': field '{}' must be {}, got {}", spec->first, key,
                                      type_name(field->second.type), value.dump()));
+    if (field->second.max > 0 && value.get<std::int64_t>() > field->second.max)
+      return input_error(fmt::format("'{}': field '{}' must be at most {}, got {}", spec->first, key, field->second.max,
+                                     value.dump()));
     const auto& choices = field->second.choices;
     if (!choices.empty() && std::find(choices.begin(), choices.end(), value.get<std::string>()) == choices.end())
       return input_error(fmt::format("'{}': field '{}' must be one of {}, got {}", spec->first, key,
@@ -126,33 +137,65 @@ Status validate_command(const nlohmann::json& command) {
   return Ok{};
 }
 
+Status check_json_depth(std::string_view text, std::size_t max_depth) {
+  std::size_t depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth) return input_error(fmt::format("the JSON is nested deeper than {} levels", max_depth));
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return Ok{};
+}
+
 Expected<std::optional<nlohmann::json>> parse_journal_line(const std::string& line) {
   const auto first = line.find_first_not_of(" \t\r");
   if (first == std::string::npos || line[first] == '#') return std::optional<nlohmann::json>{};
+  if (auto ok = check_json_depth(line); !ok) return ok.error();
   nlohmann::json command = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-  if (command.is_discarded()) return input_error("not valid JSON: " + line.substr(first, 80));
+  if (command.is_discarded()) return input_error("not valid JSON: " + shown(std::string_view(line).substr(first, 80)));
   if (auto ok = validate_command(command); !ok) return ok.error();
   return std::optional<nlohmann::json>(std::move(command));
 }
 
-Expected<std::vector<JournalEntry>> parse_journal(const std::string& text, const std::string& file_name) {
+bool is_torn_last_line(const std::string& text, std::size_t number) {
+  if (text.empty() || text.back() == '\n') return false;
+  const std::size_t lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  return number == lines;
+}
+
+Expected<std::vector<JournalEntry>> parse_journal(const std::string& text, const std::string& file_name,
+                                                  std::size_t* torn_line) {
   std::vector<JournalEntry> entries;
+  if (torn_line) *torn_line = 0;
   std::istringstream in(text);
   std::string line;
   std::size_t number = 0;
   while (std::getline(in, line)) {
     ++number;
     auto command = parse_journal_line(line);
+    if (!command && torn_line && is_torn_last_line(text, number)) {
+      *torn_line = number;
+      break;
+    }
     if (!command) return input_error(fmt::format("{}:{}: {}", file_name, number, command.error().message));
     if (*command) entries.push_back({number, std::move(**command)});
   }
   return entries;
 }
 
-Expected<std::vector<JournalEntry>> read_journal(const std::filesystem::path& path) {
+Expected<std::vector<JournalEntry>> read_journal(const std::filesystem::path& path, std::size_t* torn_line) {
   auto text = read_text_file(path);
   if (!text) return text.error();
-  return parse_journal(*text, path.string());
+  return parse_journal(*text, path.string(), torn_line);
 }
 
 }  // namespace dualblock

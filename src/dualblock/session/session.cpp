@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -76,6 +77,7 @@ Status Session::load(const nlohmann::json& command, const std::filesystem::path&
     options.size = command.at("size").get<double>();
     options.target_tets.reset();
   }
+  if (command.contains("trust_geo")) options.trust_geo = command.at("trust_geo").get<bool>();
   if (command.contains("feature_angle")) options.feature_angle_deg = command.at("feature_angle").get<double>();
   if (command.contains("smooth_angle")) {
     const double angle = command.at("smooth_angle").get<double>();
@@ -132,6 +134,15 @@ Status Session::frame(const nlohmann::json& command) {
 namespace {
 Vec3 vec3_of(const nlohmann::json& v) { return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()}; }
 std::string point_text(const Vec3& p) { return fmt::format("({:.6g}, {:.6g}, {:.6g})", p[0], p[1], p[2]); }
+// Within the part's bounding box grown by its diagonal: farther points are no pick of the part (and
+// squared distances to them overflow).
+bool near_the_part(const TetMesh& mesh, const Vec3& p) {
+  const auto b = mesh.bounding_box();
+  const double diagonal = std::hypot(b[3] - b[0], b[4] - b[1], b[5] - b[2]);
+  for (int k = 0; k < 3; ++k)
+    if (!(p[k] >= b[k] - diagonal && p[k] <= b[k + 3] + diagonal)) return false;
+  return true;
+}
 }  // namespace
 
 const TetLocator& Session::locator() {
@@ -161,6 +172,8 @@ Expected<DualSheet> Session::trace(const nlohmann::json& command) {
   if (!state_.model) return input_error(fmt::format("'{}': no model is loaded (run 'load' first)", name));
   if (!state_.frames) return input_error(fmt::format("'{}': no frame field (run 'frame' first)", name));
   const Vec3 at = vec3_of(command.at("at"));
+  if (!near_the_part(state_.model->mesh, at))
+    return input_error(fmt::format("'{}': the point {} is outside the part", name, point_text(at)));
   Expected<DualSheet> sheet = input_error("");
   if (boundary) {
     const BoundaryProjectionResult nearest = projector().project_on_boundary(at);
@@ -225,7 +238,7 @@ Status Session::add_sheet(const nlohmann::json& command) {
 }
 
 Status Session::remove_sheet(const nlohmann::json& command) {
-  const auto id = command.at("id").get<std::uint32_t>();
+  const auto id = command.at("id").get<std::uint64_t>();  // all 64 bits: 2^32 + 1 is no sheet 1
   auto it = std::find_if(state_.sheets.begin(), state_.sheets.end(), [&](const SessionSheet& s) { return s.id == id; });
   if (it == state_.sheets.end()) {
     std::string ids;
@@ -246,6 +259,7 @@ std::vector<SheetRef> Session::sheet_refs() const {
 }
 
 Status Session::run_check(const nlohmann::json& command) {
+  if (!state_.model) return input_error("'check': no model is loaded (run 'load' first)");
   if (!state_.frames) return input_error("'check': no frame field (run 'frame' first)");
   options_.callbacks.report_progress("check", -1);
   const auto start = std::chrono::steady_clock::now();
@@ -264,6 +278,7 @@ Status Session::run_check(const nlohmann::json& command) {
 }
 
 Status Session::run_blocks() {
+  if (!state_.model) return input_error("'blocks': no model is loaded (run 'load' first)");
   if (!state_.frames) return input_error("'blocks': no frame field (run 'frame' first)");
   if (!state_.check) {
     if (auto ok = run_check(nlohmann::json::object()); !ok) return ok;
@@ -288,6 +303,7 @@ Status Session::run_blocks() {
 }
 
 Status Session::run_hex(const nlohmann::json& command) {
+  if (!state_.model) return input_error("'hex': no model is loaded (run 'load' first)");
   if (!state_.blocks) {
     if (!state_.frames) return input_error("'hex': no frame field (run 'frame' first)");
     if (auto ok = run_blocks(); !ok) return ok;
@@ -295,7 +311,16 @@ Status Session::run_hex(const nlohmann::json& command) {
   HexMeshOptions options;
   if (command.contains("size") && command.contains("cells"))
     return input_error("'hex': give 'size' or 'cells', not both");
-  if (command.contains("size")) options.size = command.at("size").get<double>();
+  if (command.contains("size")) {
+    // At most about kMaxHexCells cells along a block edge, as for 'cells'.
+    const auto b = state_.model->mesh.bounding_box();
+    const double smallest = std::hypot(b[3] - b[0], b[4] - b[1], b[5] - b[2]) / kMaxHexCells;
+    options.size = command.at("size").get<double>();
+    if (!(*options.size >= smallest))
+      return input_error(fmt::format("'hex': size {:g} is below the limit {:g} (the part's diagonal / {}: at most {} "
+                                     "cells along a block edge)",
+                                     *options.size, smallest, kMaxHexCells, kMaxHexCells));
+  }
   if (command.contains("cells")) options.cells = command.at("cells").get<std::uint32_t>();
   options.smooth = command.value("smooth", true);
   const auto start = std::chrono::steady_clock::now();
@@ -383,6 +408,13 @@ JournalRunResult run_journal(Session& session, const std::filesystem::path& jour
   while (std::getline(in, line)) {
     ++number;
     auto command = parse_journal_line(line);
+    if (!command && is_torn_last_line(*text, number)) {
+      // A write cut short (a crash, a full disk): every complete line ran; this one was never accepted.
+      result.torn_line = number;
+      result.torn_message = fmt::format("{}:{}: the last line is incomplete (a write cut short) and was skipped: {}",
+                                        journal.string(), number, command.error().message);
+      return result;
+    }
     Status ok = Ok{};
     if (!command) ok = command.error();
     else if (*command) ok = session.execute(**command, base);

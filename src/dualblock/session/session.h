@@ -149,10 +149,13 @@ struct JournalRunResult {
   Status status = Ok{};
   std::size_t commands_run = 0;
   std::size_t failed_line = 0;  // 0 when all ran
+  std::size_t torn_line = 0;    // a last line without its newline that does not parse: skipped (0: none)
+  std::string torn_message;     // "FILE:LINE: ..." for the torn line
 };
 
 // Runs every command of the journal file in order, stopping at the first failure
-// (its message starts with "FILE:LINE:"). What ran before stays in the session.
+// (its message starts with "FILE:LINE:"). What ran before stays in the session. A torn last line
+// (see parse_journal) is skipped and reported in torn_line; the run still succeeds.
 JournalRunResult run_journal(Session& session, const std::filesystem::path& journal);
 
 }  // namespace dualblock
