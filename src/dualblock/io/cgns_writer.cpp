@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <cgnslib.h>
+#include <dlfcn.h>
 #include <fmt/format.h>
 
 #include "dualblock/io/export_hex_mesh.h"
@@ -178,6 +179,20 @@ std::mutex& cgns_mutex() {
 
 }  // namespace
 
+namespace {
+// After a failed write (a full disk) HDF5 keeps the file open, and its exit handler then crashes
+// closing it (SIGSEGV after the error was reported). Its exit handler is turned off before HDF5
+// starts; every file this writer opens is closed by it anyway. Found at run time (libhdf5 comes
+// with libcgns; its headers are not needed).
+void skip_hdf5_exit_handler() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    using Fn = int (*)();
+    if (auto fn = reinterpret_cast<Fn>(::dlsym(RTLD_DEFAULT, "H5dont_atexit"))) fn();
+  });
+}
+}  // namespace
+
 Status write_hex_cgns(const std::filesystem::path& path, const HexMesh& mesh, const GeometryModel* geometry) {
   if (Status s = check_hex_mesh(path, mesh); !s) return s;
   const auto fail = [&](const std::string& what) { return internal_error(path.string() + ": " + what); };
@@ -248,6 +263,7 @@ Status write_hex_cgns(const std::filesystem::path& path, const HexMesh& mesh, co
     std::remove(tmp.c_str());
     return input_error(fmt::format("{}: cannot write CGNS ({}): {}", path.string(), what, reason));
   };
+  skip_hdf5_exit_handler();
   if (cg_set_file_type(CG_FILE_HDF5) != CG_OK) return cg_fail("HDF5 backend");
   if (cg_open(tmp.c_str(), CG_MODE_WRITE, &fn) != CG_OK) {
     fn = -1;
