@@ -45,7 +45,7 @@ const std::map<std::string, std::map<std::string, FieldSpec>>& vocabulary() {
       {"boundary_sheet",
        {{"at", {FieldType::vec3, true}}, {"surfaces", {FieldType::id_list, false}}, {"offset", {FieldType::positive_number, false}},
         {"follow_smooth", {FieldType::boolean, false}}}},
-      {"remove_sheet", {{"id", {FieldType::positive_integer, true, {}, kMaxSheetId}}}},
+      {"remove_sheet", {{"id", {FieldType::positive_integer, true}}}},
       {"check", {{"relax_3_5", {FieldType::boolean, false}}}},
       {"blocks", {}},
       {"hex",

@@ -26,7 +26,6 @@ Status validate_command(const nlohmann::json& command);
 // before anything runs, so that no count overflows and no command runs for hours.
 inline constexpr std::int64_t kMaxFrameIterations = 100'000;
 inline constexpr std::int64_t kMaxHexCells = 1'000;       // cells per block edge
-inline constexpr std::int64_t kMaxSheetId = 4'294'967'295;  // ids are 32-bit; larger ones never exist
 
 // JSON nested deeper than this is refused before it is parsed (a deep document would overflow the
 // stack of whoever copies it); commands are 3 deep. Errors (input): "... nested deeper than N levels".

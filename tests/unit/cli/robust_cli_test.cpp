@@ -97,10 +97,12 @@ TEST(CliRobust, JournalNumbersAreBounded) {
   run = run_cli("run " + cells.string());
   EXPECT_EQ(run.code, 3);
   EXPECT_TRUE(contains(run.output, "c.jsonl:2: 'hex': field 'cells' must be at most 1000")) << run.output;
-  const auto id = dir.write("i.jsonl", "{\"cmd\":\"remove_sheet\",\"id\":18446744073709551615}\n");
+  const auto id = dir.write("i.jsonl", "{\"cmd\":\"load\",\"path\":\"cube.geo\",\"tets\":1000}\n{\"cmd\":\"frame\"}\n"
+                                       "{\"cmd\":\"sheet\",\"at\":[0.5,0.5,0.5],\"dir\":[1,0,0]}\n"
+                                       "{\"cmd\":\"remove_sheet\",\"id\":4294967297}\n");
   run = run_cli("run " + id.string());
   EXPECT_EQ(run.code, 3);
-  EXPECT_TRUE(contains(run.output, "i.jsonl:1: 'remove_sheet': field 'id'")) << run.output;
+  EXPECT_TRUE(contains(run.output, "i.jsonl:4: 'remove_sheet': there is no sheet 4294967297 (sheets: 1)")) << run.output;
   const auto iterations = dir.write("f.jsonl", "{\"cmd\":\"frame\",\"iterations\":4294967297}\n");
   run = run_cli("run " + iterations.string());
   EXPECT_EQ(run.code, 3);

@@ -1,0 +1,323 @@
+// The server under attack and careless use (issue rows 1-5, 12, 14): every request ends in a
+// clear 4xx or success, the process keeps serving, nothing is used out of range.
+#include <gtest/gtest.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "api.h"
+#include "server.h"
+#include "support/temp_dir.h"
+// Last: it pulls in <resolv.h>, whose _res macro breaks Eigen headers included after it.
+#include <httplib.h>
+
+namespace dualblock::server {
+namespace {
+
+using json = nlohmann::json;
+using dualblock::testing::TempDir;
+using Clock = std::chrono::steady_clock;
+
+ApiResponse get(Api& api, const std::string& path) { return api.handle({"GET", path, "", "", {}}); }
+ApiResponse post_text(Api& api, const std::string& path, const std::string& body) {
+  return api.handle({"POST", path, body, "application/json", {}});
+}
+ApiResponse post(Api& api, const std::string& path, const json& body = json::object()) {
+  return post_text(api, path, body.dump());
+}
+std::string error_of(const ApiResponse& r) {
+  const json b = json::parse(r.body, nullptr, false);  // every answer is valid JSON
+  EXPECT_FALSE(b.is_discarded()) << r.body;
+  return b.is_object() && b.contains("error") ? b["error"].get<std::string>() : "";
+}
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+constexpr const char* kCube = "SetFactory(\"OpenCASCADE\");\nBox(1) = {0,0,0,1,1,1};\n";
+
+// The unit cube with a frame field and three sheets, loaded once.
+class CubeApi : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    dir_->write("cube.geo", kCube);
+    api_ = new Api({dir_->path()});
+    ASSERT_EQ(post(*api_, "/api/load", {{"path", "cube.geo"}, {"tets", 1500}}).status, 200);
+    ASSERT_EQ(post(*api_, "/api/frame").status, 200);
+    for (const json dir : {json{1, 0, 0}, json{0, 1, 0}, json{0, 0, 1}})
+      ASSERT_EQ(post(*api_, "/api/command", {{"cmd", "sheet"}, {"at", {0.47, 0.52, 0.49}}, {"dir", dir}}).status, 200);
+  }
+  static void TearDownTestSuite() {
+    delete api_;
+    delete dir_;
+  }
+  Api& api() { return *api_; }
+  std::size_t journal_length() { return json::parse(get(api(), "/api/state").body)["journal_length"]; }
+  static TempDir* dir_;
+  static Api* api_;
+};
+TempDir* CubeApi::dir_ = nullptr;
+Api* CubeApi::api_ = nullptr;
+
+// Row 1: invalid UTF-8 in a path is echoed replaced, never thrown on.
+TEST(ServerRobust, InvalidUtf8IsAnsweredAsJson) {
+  TempDir dir;
+  Api api({dir.path()});
+  const auto r = get(api, "/api/\xff\xfe");
+  EXPECT_EQ(r.status, 404);
+  EXPECT_TRUE(contains(error_of(r), "no such endpoint")) << r.body;
+  const auto c = post(api, "/api/command", {{"cmd", "load"}, {"path", "ok"}});
+  EXPECT_EQ(c.status, 400);
+  const auto bad = post_text(api, "/api/command", "{\"cmd\":\"\xff\"}");
+  EXPECT_EQ(bad.status, 400);  // nlohmann refuses invalid UTF-8 in the body
+  error_of(bad);
+}
+
+// Row 2: bodies nested deeper than the limit are refused before parsing.
+TEST(ServerRobust, DeepJsonIsRefused) {
+  TempDir dir;
+  Api api({dir.path()});
+  const auto r = post_text(api, "/api/command", std::string(100000, '[') + std::string(100000, ']'));
+  EXPECT_EQ(r.status, 400);
+  EXPECT_TRUE(contains(error_of(r), "nested deeper than 32 levels")) << r.body;
+  const auto inner = post_text(api, "/api/pick", "{\"at\":" + std::string(50, '[') + std::string(50, ']') + "}");
+  EXPECT_EQ(inner.status, 400);
+  // Brackets inside strings do not count.
+  const auto quoted = post(api, "/api/command", {{"cmd", std::string(100, '[')}});
+  EXPECT_EQ(quoted.status, 400);
+  EXPECT_TRUE(contains(error_of(quoted), "unknown command")) << quoted.body;
+}
+
+// Row 14: commands and reads before a load name the missing model.
+TEST(ServerRobust, BeforeLoadSaysNoModel) {
+  TempDir dir;
+  Api api({dir.path()});
+  for (const char* path : {"/api/check", "/api/blocks", "/api/hex", "/api/frame"}) {
+    const auto r = post(api, path);
+    EXPECT_EQ(r.status, 400) << path;
+    EXPECT_TRUE(contains(error_of(r), "no model is loaded")) << path << ": " << r.body;
+  }
+  for (const char* path : {"/api/singularities", "/api/zones", "/api/boundary"}) {
+    const auto r = get(api, path);
+    EXPECT_EQ(r.status, 409) << path;
+    EXPECT_TRUE(contains(error_of(r), "no model is loaded")) << path << ": " << r.body;
+  }
+  EXPECT_TRUE(contains(error_of(post(api, "/api/frames", {{"at", {0, 0, 0}}, {"radius", 1}})), "no model is loaded"));
+}
+
+// Row 9: a browser cannot lift the server's refusal of model scripts.
+TEST(ServerRobust, TrustGeoIsTheServersDecision) {
+  TempDir dir;
+  dir.write("cube.geo", kCube);
+  Api api({dir.path()});
+  const auto r = post(api, "/api/load", {{"path", "cube.geo"}, {"trust_geo", true}});
+  EXPECT_EQ(r.status, 403);
+  EXPECT_TRUE(contains(error_of(r), "--trust-geo")) << r.body;
+  dir.write("evil.geo", std::string(kCube) + "System \"true\";\n");
+  const auto evil = post(api, "/api/load", {{"path", "evil.geo"}, {"tets", 1000}});
+  EXPECT_EQ(evil.status, 400);
+  EXPECT_TRUE(contains(error_of(evil), "'System' runs a shell command")) << evil.body;
+}
+
+// Row 7: a journal append that fails refuses the command and changes nothing.
+TEST(ServerRobust, FailedJournalAppendRefusesTheCommand) {
+  TempDir dir;
+  dir.write("cube.geo", kCube);
+  std::filesystem::create_directory(dir.path() / "journal.jsonl");  // cannot be appended to
+  ApiOptions options{dir.path()};
+  options.session.journal_path = dir.path() / "journal.jsonl";
+  Api api(options);
+  const auto r = post(api, "/api/load", {{"path", "cube.geo"}, {"tets", 1000}});
+  EXPECT_EQ(r.status, 400);
+  EXPECT_TRUE(contains(error_of(r), "cannot append")) << r.body;
+  const json state = json::parse(get(api, "/api/state").body);
+  EXPECT_FALSE(state["model"]);
+  EXPECT_EQ(state["journal_length"], 0);
+}
+
+// Row 3: far and non-finite points are outside the part, never located.
+TEST_F(CubeApi, FarPointsAreOutsideThePart) {
+  for (const json at : {json{1e308, 1e308, 1e308}, json{-1e308, 0.5, 0.5}, json{5, 5, 5}, json{0.5, 0.5, 1e300}}) {
+    const auto r = post(api(), "/api/pick", {{"at", at}});
+    EXPECT_EQ(r.status, 400) << at;
+    EXPECT_TRUE(contains(error_of(r), "outside the part")) << r.body;
+  }
+  // On the boundary (a click on a face) it is still a pick.
+  EXPECT_EQ(post(api(), "/api/pick", {{"at", {1.0, 0.5, 0.5}}}).status, 200);
+  EXPECT_EQ(post(api(), "/api/pick", {{"at", {1.001, 0.5, 0.5}}}).status, 200);
+  for (const char* cmd : {"sheet", "plane_sheet", "boundary_sheet"}) {
+    json command = {{"cmd", cmd}, {"at", {1e308, 1e308, 1e308}}};
+    if (std::string(cmd) == "sheet") command["dir"] = {1, 0, 0};
+    if (std::string(cmd) == "plane_sheet") command["normal"] = {1, 0, 0};
+    const auto r = post(api(), "/api/preview", command);
+    EXPECT_EQ(r.status, 400) << cmd;
+    EXPECT_TRUE(contains(error_of(r), "outside the part")) << r.body;
+  }
+  EXPECT_EQ(post(api(), "/api/section", {{"origin", {0.5, 0.5, 0.5}}, {"normal", {1e308, 1e308, 1e308}}}).status, 400);
+}
+
+// Row 4: ids and counts are 64-bit and bounded; nothing is truncated to 32 bits.
+TEST_F(CubeApi, IdsAndCountsAreNotTruncated) {
+  const std::size_t before = journal_length();
+  auto r = post(api(), "/api/remove", {{"id", 4294967297LL}});  // 2^32 + 1 is not sheet 1
+  EXPECT_EQ(r.status, 400);
+  EXPECT_TRUE(contains(error_of(r), "there is no sheet 4294967297")) << r.body;
+  r = post(api(), "/api/remove", {{"id", 18446744073709551615ULL}});
+  EXPECT_EQ(r.status, 400);
+  EXPECT_EQ(get(api(), "/api/sheets/4294967297").status, 404);
+  EXPECT_EQ(get(api(), "/api/sheets/99999999999999999999").status, 400);
+  r = post(api(), "/api/hex", {{"cells", 4294967297LL}});
+  EXPECT_EQ(r.status, 400);
+  EXPECT_TRUE(contains(error_of(r), "'hex': field 'cells' must be at most 1000")) << r.body;
+  r = post(api(), "/api/hex", {{"size", 1e-300}});
+  EXPECT_EQ(r.status, 400);
+  EXPECT_TRUE(contains(error_of(r), "below the limit")) << r.body;
+  r = post(api(), "/api/frame", {{"iterations", 4294967297LL}});
+  EXPECT_EQ(r.status, 400);
+  // Row 5: a huge tet count is refused at once; the server is not left busy.
+  const auto start = Clock::now();
+  r = post(api(), "/api/load", {{"path", "cube.geo"}, {"tets", 4294967297LL}});
+  EXPECT_EQ(r.status, 400);
+  EXPECT_TRUE(contains(error_of(r), "at most 5000000")) << r.body;
+  EXPECT_LT(seconds_since(start), 5);
+  EXPECT_EQ(json::parse(get(api(), "/api/progress").body)["busy"], false);
+  EXPECT_EQ(journal_length(), before);
+  EXPECT_EQ(json::parse(get(api(), "/api/sheets").body).size(), 3u);
+}
+
+// Fields of wrong types are 400s with the field's name, not 500s.
+TEST_F(CubeApi, WrongFieldTypesAre400) {
+  for (const json body : {json{{"at", {0.5, 0.5, 0.5}}, {"radius", "x"}}, json{{"at", {0.5, 0.5, 0.5}}, {"radius", 0.1}, {"max", 1e30}},
+                          json{{"at", {0.5, 0.5, 0.5}}, {"radius", 0.1}, {"max", "y"}}}) {
+    const auto r = post(api(), "/api/frames", body);
+    EXPECT_EQ(r.status, 400) << body;
+  }
+  EXPECT_EQ(post(api(), "/api/frames", {{"at", {0.5, 0.5, 0.5}}, {"radius", 0.1}, {"max", 10}}).status, 200);
+}
+
+// Row 14: a read during a command waits for it (up to lock_wait), then 409.
+TEST(ServerRobust, ReadsWaitForAShortCommand) {
+  TempDir dir;
+  dir.write("cube.geo", kCube);
+  for (const int wait_ms : {3000, 100}) {
+    ApiOptions options{dir.path()};
+    options.lock_wait = std::chrono::milliseconds(wait_ms);
+    // The check takes 0.8 s.
+    options.session.callbacks.progress = [](const std::string& step, double fraction) {
+      if (step == "check" && fraction < 0) std::this_thread::sleep_for(std::chrono::milliseconds(800));
+    };
+    Api api(options);
+    ASSERT_EQ(post(api, "/api/load", {{"path", "cube.geo"}, {"tets", 1000}}).status, 200);
+    ASSERT_EQ(post(api, "/api/frame").status, 200);
+    ApiResponse slow;
+    std::thread worker([&] { slow = post(api, "/api/check"); });
+    while (!json::parse(get(api, "/api/progress").body)["busy"]) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    const auto second = post(api, "/api/check");  // a second command: refused at once
+    const auto read = get(api, "/api/state");
+    worker.join();
+    EXPECT_EQ(slow.status, 200) << slow.body;
+    EXPECT_EQ(second.status, 409);
+    if (wait_ms > 1000) {
+      EXPECT_EQ(read.status, 200) << read.body;
+      EXPECT_TRUE(json::parse(read.body)["check"]);
+    } else {
+      EXPECT_EQ(read.status, 409);
+    }
+  }
+}
+
+// ---------- over HTTP ----------
+
+struct Served {
+  TempDir dir;
+  std::unique_ptr<HttpServer> server;
+  int port = 0;
+  explicit Served(ServerOptions options = {}) {
+    options.port = 0;
+    options.work_dir = dir.path();
+    options.web_dir = dir.path();
+    dir.write("index.html", "<!doctype html><title>t</title>");
+    server = std::make_unique<HttpServer>(options);
+    auto p = server->start();
+    EXPECT_TRUE(p.ok());
+    port = p.ok() ? *p : 0;
+  }
+};
+
+// Rows 1, 2, 14 over HTTP: 404 with JSON for an invalid UTF-8 path, 405 for every other method,
+// 400 for a deep body, and the server keeps serving after each.
+TEST(ServerRobustHttp, MalformedRequestsKeepTheServerServing) {
+  Served s;
+  httplib::Client client("127.0.0.1", s.port);
+  auto res = client.Get("/%ff");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 404);
+  EXPECT_FALSE(json::parse(res->body, nullptr, false).is_discarded()) << res->body;
+  res = client.Get("/api/%ff%fe");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 404);
+  EXPECT_FALSE(json::parse(res->body, nullptr, false).is_discarded()) << res->body;
+  res = client.Patch("/api/state", "{}", "application/json");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 405);
+  res = client.Options("/api/command");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 405);
+  res = client.Put("/index.html", "x", "text/plain");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 405);
+  res = client.Delete("/api/state");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 405);
+  res = client.Post("/api/command", std::string(100000, '[') + std::string(100000, ']'), "application/json");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 400);
+  res = client.Get("/api/state");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+}
+
+// Row 12: clients sending a header byte every 0.5 s take threads, but never the last one.
+TEST(ServerRobustHttp, SlowClientsDoNotStarveThePool) {
+  ServerOptions options;
+  options.threads = 2;
+  Served s(options);
+  std::vector<int> sockets;
+  for (int i = 0; i < 12; ++i) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    addr.sin_port = htons(static_cast<std::uint16_t>(s.port));
+    ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+    sockets.push_back(fd);
+  }
+  std::atomic<bool> stop{false};
+  std::thread trickle([&] {
+    const std::string request = "GET /api/state HTTP/1.1\r\nHost: x\r\n";
+    for (std::size_t k = 0; k < request.size() && !stop; ++k) {
+      for (int fd : sockets) (void)::send(fd, &request[k], 1, MSG_NOSIGNAL);
+      for (int t = 0; t < 50 && !stop; ++t) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // every slow connection holds a thread
+  httplib::Client client("127.0.0.1", s.port);
+  client.set_read_timeout(10, 0);
+  const auto start = Clock::now();
+  auto res = client.Get("/api/state");
+  const double seconds = seconds_since(start);
+  stop = true;
+  trickle.join();
+  for (int fd : sockets) ::close(fd);
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+  EXPECT_LT(seconds, 2.0);
+}
+
+}  // namespace
+}  // namespace dualblock::server
