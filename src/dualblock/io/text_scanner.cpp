@@ -151,21 +151,24 @@ std::string regular_file_problem(const struct stat& st) {
 }
 }  // namespace
 
-Status check_input_file(const std::filesystem::path& path) {
-  const std::string name = path.string();
-  if (name.find('\0') != std::string::npos) return input_error("the path holds a NUL character");
+namespace {
+// What makes `path` no readable regular file (empty: nothing).
+std::string input_file_problem(const std::filesystem::path& path) {
+  if (path.string().find('\0') != std::string::npos) return "the path holds a NUL character";
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) {
-    if (errno == ENOENT || errno == ENOTDIR) return input_error(name + ": no such file");
-    return input_error(name + ": cannot open: " + std::strerror(errno));
-  }
-  if (auto problem = regular_file_problem(st); !problem.empty()) return input_error(name + ": " + problem);
+  if (::stat(path.c_str(), &st) != 0) return errno == ENOENT || errno == ENOTDIR ? "no such file" : std::strerror(errno);
+  return regular_file_problem(st);
+}
+}  // namespace
+
+Status check_input_file(const std::filesystem::path& path) {
+  if (auto problem = input_file_problem(path); !problem.empty()) return input_error(path.string() + ": " + problem);
   return Ok{};
 }
 
 Expected<std::string> read_text_file(const std::filesystem::path& path) {
   const std::string name = path.string();
-  if (auto ok = check_input_file(path); !ok) return ok.error();
+  if (auto problem = input_file_problem(path); !problem.empty()) return input_error(name + ": cannot open: " + problem);
   // O_NONBLOCK: opening a FIFO put there since the check must not wait for a writer.
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) return input_error(name + ": cannot open: " + std::strerror(errno));

@@ -191,13 +191,14 @@ TEST_F(DemoApi, PickGivesTheTetAndItsOrthonormalAxes) {
   r = post(api(), "/api/pick", {{"at", {0.5, 0.5, 1.0}}});
   p = body_of(r);
   EXPECT_LE(p["at"][2].get<double>(), 1.0);
-  // Outside the part: the nearest tet, and a point inside it.
-  r = post(api(), "/api/pick", {{"at", {0.5, 0.5, 1.5}}});
+  // Just outside the part (within 5% of its diagonal): the nearest tet, and a point inside it.
+  r = post(api(), "/api/pick", {{"at", {0.5, 0.5, 1.1}}});
   ASSERT_EQ(r.status, 200);
   p = body_of(r);
   EXPECT_FALSE(p["inside"]);
   EXPECT_LT(p["at"][2].get<double>(), 1.0 + 1e-9);
-  // Bad points.
+  // Bad points, and points far from the part.
+  EXPECT_EQ(post(api(), "/api/pick", {{"at", {0.5, 0.5, 1.5}}}).status, 400);
   EXPECT_EQ(post(api(), "/api/pick", {{"at", {0.5, 0.5}}}).status, 400);
   EXPECT_EQ(post(api(), "/api/pick", {{"at", {0.5, "x", 0.5}}}).status, 400);
   EXPECT_EQ(post(api(), "/api/pick", json::object()).status, 400);
