@@ -215,4 +215,8 @@ class MeditParser {
 
 Expected<RawTetMesh> read_medit(const std::filesystem::path& path) { return parse_text_file<MeditParser>(path); }
 
+Expected<RawTetMesh> parse_medit_text(std::string_view text, const std::string& name) {
+  return parse_text<MeditParser>(text, name);
+}
+
 }  // namespace dualblock

@@ -1,6 +1,8 @@
 #pragma once
 // Reader for MEDIT .mesh ASCII files (gmsh, MMG, ...).
 #include <filesystem>
+#include <string>
+#include <string_view>
 
 #include "dualblock/core/error.h"
 #include "dualblock/io/raw_mesh.h"
@@ -15,5 +17,7 @@ namespace dualblock {
 // non-numeric values, vertex index out of range, Dimension other than 3. NaN is passed through.
 // Never throws. Cost: one pass over the file held in memory.
 Expected<RawTetMesh> read_medit(const std::filesystem::path& path);
+// The same on a text in memory, named `name` in messages.
+Expected<RawTetMesh> parse_medit_text(std::string_view text, const std::string& name);
 
 }  // namespace dualblock

@@ -80,12 +80,12 @@ struct ParseFailure {
 // Reads the file and runs Parser(text).parse() (a value, throwing ParseFailure), turning ParseFailure
 // into "FILE:LINE: ..." input errors and anything else into an error naming the file: a reader's
 // boundary never throws.
+// The same on a text held in memory (`path` names it in messages): what the fuzz targets drive.
 template <class Parser>
-auto parse_text_file(const std::filesystem::path& path) -> Expected<decltype(std::declval<Parser&>().parse())> {
+auto parse_text(std::string_view text, const std::filesystem::path& path)
+    -> Expected<decltype(std::declval<Parser&>().parse())> {
   try {
-    Expected<std::string> text = read_text_file(path);
-    if (!text) return text.error();
-    Parser parser(*text);
+    Parser parser(text);
     return parser.parse();
   } catch (const ParseFailure& f) {
     return input_error(located_message(path, f.line, f.message));
@@ -96,6 +96,13 @@ auto parse_text_file(const std::filesystem::path& path) -> Expected<decltype(std
   } catch (...) {
     return internal_error(path.string() + ": unexpected failure while reading");
   }
+}
+
+template <class Parser>
+auto parse_text_file(const std::filesystem::path& path) -> Expected<decltype(std::declval<Parser&>().parse())> {
+  Expected<std::string> text = read_text_file(path);
+  if (!text) return text.error();
+  return parse_text<Parser>(*text, path);
 }
 
 // At most how many tokens a text of `size` characters can hold: caps reserve() against absurd counts.

@@ -541,4 +541,8 @@ class VtkParser {
 
 Expected<RawTetMesh> read_vtk(const std::filesystem::path& path) { return parse_text_file<VtkParser>(path); }
 
+Expected<RawTetMesh> parse_vtk_text(std::string_view text, const std::string& name) {
+  return parse_text<VtkParser>(text, name);
+}
+
 }  // namespace dualblock

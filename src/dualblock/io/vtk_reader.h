@@ -1,6 +1,8 @@
 #pragma once
 // Reader for legacy ASCII VTK unstructured grids, as written by GMDS and gmsh.
 #include <filesystem>
+#include <string>
+#include <string_view>
 
 #include "dualblock/core/error.h"
 #include "dualblock/io/raw_mesh.h"
@@ -18,5 +20,7 @@ namespace dualblock {
 // truncation, count mismatches, non-numeric values, vertex index out of range. NaN is passed through.
 // Never throws. Cost: one pass over the file held in memory.
 Expected<RawTetMesh> read_vtk(const std::filesystem::path& path);
+// The same on a text in memory, named `name` in messages.
+Expected<RawTetMesh> parse_vtk_text(std::string_view text, const std::string& name);
 
 }  // namespace dualblock

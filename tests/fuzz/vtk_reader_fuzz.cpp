@@ -1,0 +1,11 @@
+// libFuzzer target: the legacy VTK reader on any bytes (scripts/fuzz).
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+#include "dualblock/io/vtk_reader.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  (void)dualblock::parse_vtk_text(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.vtk");
+  return 0;
+}
