@@ -133,8 +133,9 @@ TEST(ServerSoak, ThousandMixedRequestsEightAtATime) {
   auto report = client.Get("/api/report");
   ASSERT_TRUE(report);
   const json served = json::parse(report->body);
+  const std::string lines = read_all(dir.path() / "session.jsonl");
   std::printf("soak: %zu sheets at the end, %zu journal lines\n", served.value("sheets", json::array()).size(),
-              static_cast<std::size_t>(std::count(std::istreambuf_iterator<char>(*std::make_unique<std::ifstream>(dir.path() / "session.jsonl")), {}, '\n')));
+              static_cast<std::size_t>(std::count(lines.begin(), lines.end(), '\n')));
   server.stop();
 
   // The journal replays, with `dualblock run`, to the server's final report.
