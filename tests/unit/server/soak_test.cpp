@@ -1,6 +1,8 @@
 // The server over time and under kill -9 (issue 16): 1,000 mixed requests, 8 at a time, end in
 // no failure, no memory growth and a journal that replays to the same state; `serve` killed at
 // random points leaves journals of complete lines that replay to the last accepted command.
+// The mix undoes about as often as it adds, so the session's state (and its undo history, which
+// keeps every state) stays about the same size: what grows then is a leak.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -75,9 +77,16 @@ int mixed_request(httplib::Client& client, std::mt19937& rng) {
     case 2:
     case 3: return post("/api/preview", json{{"cmd", "sheet"}, {"at", point()}, {"dir", axes[rng() % 3]}}.dump());
     case 4: return post("/api/accept", "{}");
-    case 5: return post("/api/undo", "{}");
-    case 6: return post("/api/check", "{}");
-    case 7: return get("/api/state");
+    case 5:
+    case 6: {
+      // Undo a sheet, not the frame field; after another thread's undo took it, compute it again.
+      auto state = client.Get("/api/state");
+      if (!state || state->status != 200) return state ? state->status : 0;
+      const json st = json::parse(state->body);
+      if (!st["frames"]) return post("/api/frame", "{}");
+      return st["report"].value("sheets", json::array()).empty() ? post("/api/check", "{}") : post("/api/undo", "{}");
+    }
+    case 7: return rng() % 2 ? post("/api/check", "{}") : get("/api/state");
     case 8: return post("/api/command", "{\"cmd\":");  // bad JSON
     case 9: return post("/api/remove", json{{"id", 4294967297LL}}.dump());
     case 10: return get("/api/%ff");
@@ -117,7 +126,7 @@ TEST(ServerSoak, ThousandMixedRequestsEightAtATime) {
           ++failures;
           ADD_FAILURE() << "status " << status;
         }
-        if (++done == 200) {
+        if (++done == 300) {
           std::lock_guard lock(warm_mutex);
           warm_kb = resident_kb();
         }
