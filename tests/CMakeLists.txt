@@ -24,3 +24,11 @@ if(TARGET test_server)
   target_link_libraries(test_server PRIVATE dualblock_server)
 endif()
 add_subdirectory(e2e/browser)
+
+# A short libFuzzer run of each target (scripts/fuzz; needs clang++): off by default, it builds
+# three sanitized binaries (~2 min) on top of the suite.
+option(DUALBLOCK_FUZZ_TESTS "Run each libFuzzer target for 10 s in ctest (needs clang++)" OFF)
+if(DUALBLOCK_FUZZ_TESTS)
+  add_test(NAME fuzz_short COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz -max_total_time=10)
+  set_tests_properties(fuzz_short PROPERTIES TIMEOUT 900)
+endif()
