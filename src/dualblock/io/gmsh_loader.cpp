@@ -458,8 +458,11 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
         // A tiny size would mesh for hours (or gmsh would quietly clamp it): refused with the count.
         const double expected = 4.7 * volume / (size * size * size);
         if (options.size && volume > 0 && !(expected <= static_cast<double>(kMaxTets)))
-          return fail(fmt::format("the element size {:g} gives about {:.3g} tets, over the limit of {} tets", size,
-                                  expected, kMaxTets));
+          return fail(std::isfinite(expected)
+                          ? fmt::format("the element size {:g} gives about {:.3g} tets, over the limit of {} tets", size,
+                                        expected, kMaxTets)
+                          : fmt::format("the element size {:g} gives more than 1e308 tets, over the limit of {} tets",
+                                        size, kMaxTets));
       }
       gmsh::model::mesh::clear();
       set_meshing_options(options, size);

@@ -282,6 +282,36 @@ TEST(ServerRobustHttp, MalformedRequestsKeepTheServerServing) {
   EXPECT_EQ(res->status, 200);
 }
 
+// What held before and must keep holding: traversal attempts, long URIs, non-JSON bodies.
+TEST(ServerRobustHttp, TraversalAndOversizedRequestsStayRefused) {
+  TempDir outer;
+  outer.write("secret.txt", "secret");
+  std::filesystem::create_directory(outer.path() / "work");
+  std::filesystem::create_directory(outer.path() / "work-sibling");
+  outer.write("work-sibling/x.geo", kCube);
+  Api api({outer.path() / "work"});
+  for (const std::string path : std::vector<std::string>{"../secret.txt", "/etc/passwd", "/proc/self/root/etc/passwd",
+                                                         "../work-sibling/x.geo", std::string("a\0b", 3), "%2e%2e/secret.txt"}) {
+    const auto r = post(api, "/api/load", {{"path", path}});
+    EXPECT_TRUE(r.status == 403 || r.status == 400) << path << ": " << r.status;
+    EXPECT_FALSE(contains(r.body, "secret\"")) << r.body;
+  }
+  Served s;
+  s.dir.write("secret.txt", "secret");
+  httplib::Client client("127.0.0.1", s.port);
+  for (const char* path : {"/../secret.txt", "/%2e%2e/secret.txt", "/..%2fsecret.txt", "/index.html%00.js"}) {
+    auto res = client.Get(path);
+    ASSERT_TRUE(res) << path;
+    EXPECT_NE(res->body, "secret") << path;
+  }
+  auto res = client.Get("/api/state?" + std::string(20000, 'a'));
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 414);
+  res = client.Post("/api/command", "{}", "text/plain");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 415);
+}
+
 // Row 12: clients sending a header byte every 0.5 s take threads, but never the last one.
 TEST(ServerRobustHttp, SlowClientsDoNotStarveThePool) {
   ServerOptions options;
