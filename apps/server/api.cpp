@@ -116,6 +116,8 @@ Api::Api(ApiOptions options) : options_(std::move(options)), caches_(std::make_u
   SessionOptions session_options = options_.session;
   const Callbacks outer = session_options.callbacks;
   session_options.callbacks.progress = [this, outer](const std::string& step, double fraction) {
+    // Progress steps are where a long command can stop: the session puts its state back.
+    if (cancel_requested_) throw CommandCancelled{};
     {
       std::lock_guard lock(progress_mutex_);
       progress_.step = step;
@@ -192,24 +194,45 @@ ApiResponse Api::run_command(json command) {
   std::unique_lock lock(session_mutex_, std::defer_lock);
   if (!lock.try_lock_for(options_.lock_wait)) return busy_response();
   running_ = true;
+  cancel_requested_ = false;
   {
     std::lock_guard plock(progress_mutex_);
     progress_ = {cmd, "", -1, std::chrono::steady_clock::now()};
   }
+  // Whatever happens below, the server is not left busy.
+  struct Idle {
+    Api& api;
+    ~Idle() {
+      api.running_ = false;
+      api.cancel_requested_ = false;
+      std::lock_guard plock(api.progress_mutex_);
+      api.progress_.command.clear();
+    }
+  } idle{*this};
   const auto start = std::chrono::steady_clock::now();
-  Status ok = execute_locked(command);
+  Status ok = Ok{};
+  try {
+    ok = execute_locked(command);
+  } catch (const CommandCancelled&) {
+    ok = input_error(fmt::format("'{}' was cancelled; nothing changed", cmd));
+  } catch (const std::exception& e) {
+    ok = internal_error(fmt::format("'{}': unexpected failure: {}", cmd, e.what()));
+  } catch (...) {
+    ok = internal_error(fmt::format("'{}': unexpected failure", cmd));
+  }
+  const bool cancelled = cancel_requested_.load();
   caches_->clear_display();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (cmd == "sheet" || cmd == "boundary_sheet" || cmd == "plane_sheet" || cmd == "load" || cmd == "frame" || cmd == "undo" || cmd == "redo")
     preview_.reset();
   json state = state_locked();
-  running_ = false;
-  {
-    std::lock_guard plock(progress_mutex_);
-    progress_.command.clear();
-  }
   if (!ok) {
     json body = {{"error", ok.error().message}, {"command", command}, {"state", state}};
+    // A cancelled load fails in gmsh's own words: the flag says why.
+    if (cancelled) {
+      body["cancelled"] = true;
+      return json_response(body, 409);
+    }
     return json_response(body, status_for(ok.error()));
   }
   return json_response({{"ok", true}, {"command", command}, {"seconds", seconds}, {"state", state}});
@@ -238,6 +261,11 @@ ApiResponse Api::state_json() {
   std::unique_lock lock(session_mutex_, std::defer_lock);
   if (!lock.try_lock_for(options_.lock_wait)) return busy_response();
   return json_response(state_locked());
+}
+
+std::string Api::progress_json_command() const {
+  std::lock_guard lock(progress_mutex_);
+  return progress_.command;
 }
 
 ApiResponse Api::progress_json() {
@@ -427,6 +455,11 @@ ApiResponse Api::route(const ApiRequest& request) {
   const bool get = request.method == "GET", post = request.method == "POST";
   if (!get && !post) return error_response(405, "only GET and POST are served");
   if (p == "/api/progress" && get) return progress_json();
+  if (p == "/api/cancel" && post) {
+    if (!running_) return error_response(409, "'cancel': no command is running");
+    cancel_requested_ = true;
+    return json_response({{"ok", true}, {"cancelling", progress_json_command()}});
+  }
   if (p == "/api/version" && get) return json_response({{"dualblock", DUALBLOCK_VERSION}});
 
   json body = json::object();
@@ -558,7 +591,7 @@ ApiResponse Api::route(const ApiRequest& request) {
     static const char* kKnown[] = {"/api/state", "/api/report", "/api/journal", "/api/boundary", "/api/singularities",
                                    "/api/frames", "/api/pick", "/api/preview", "/api/discard", "/api/sheets",
                                    "/api/zones", "/api/section", "/api/blocks", "/api/hex", "/api/command",
-                                   "/api/accept", "/api/load_demo", "/api/progress", "/api/version"};
+                                   "/api/accept", "/api/load_demo", "/api/progress", "/api/version", "/api/cancel"};
     for (const char* known : kKnown)
       if (p == known || kCommandAliases.count(p)) return error_response(405, fmt::format("{} is not served for {}", request.method, p));
   }

@@ -70,6 +70,7 @@ class Api {
   ApiResponse state_json();
   nlohmann::json state_locked();
   ApiResponse progress_json();
+  std::string progress_json_command() const;
   ApiResponse journal_text(bool absolute);
   ApiResponse pick(const nlohmann::json& body);
   ApiResponse preview(const nlohmann::json& body);
@@ -84,6 +85,10 @@ class Api {
   std::unique_ptr<Session> session_;
   std::timed_mutex session_mutex_;
   std::atomic<bool> running_{false};
+  std::atomic<bool> cancel_requested_{false};  // POST /api/cancel: the next progress step throws
+  struct CommandCancelled : std::exception {
+    const char* what() const noexcept override { return "cancelled"; }
+  };
   mutable std::mutex progress_mutex_;
   Progress progress_;
   std::vector<std::string> messages_;  // recent warnings (under progress_mutex_)

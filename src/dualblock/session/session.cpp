@@ -34,7 +34,13 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
   }
   // Commands work on the live state; on failure the snapshot is put back, so nothing changes.
   SessionState before = state_;
-  Status ok = dispatch(cmd, command, base_dir);
+  Status ok = Ok{};
+  try {
+    ok = dispatch(cmd, command, base_dir);
+  } catch (...) {
+    state_ = std::move(before);  // a callback that throws (a cancel) changes nothing either
+    throw;
+  }
   if (ok) ok = append_to_journal_file(command);
   if (!ok) {
     state_ = std::move(before);

@@ -231,6 +231,33 @@ TEST(ServerRobust, ReadsWaitForAShortCommand) {
   }
 }
 
+// A long command can be cancelled at its next progress step; the session is as before, not busy.
+TEST(ServerRobust, ALongCommandCanBeCancelled) {
+  TempDir dir;
+  dir.write("cube.geo", kCube);
+  ApiOptions options{dir.path()};
+  options.session.callbacks.progress = [](const std::string& step, double fraction) {
+    if (step == "check" && fraction < 0) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  };
+  Api api(options);
+  ASSERT_EQ(post(api, "/api/load", {{"path", "cube.geo"}, {"tets", 1000}}).status, 200);
+  ASSERT_EQ(post(api, "/api/frame").status, 200);
+  EXPECT_EQ(post(api, "/api/cancel").status, 409);  // nothing runs
+  ApiResponse slow;
+  std::thread worker([&] { slow = post(api, "/api/check"); });
+  while (!json::parse(get(api, "/api/progress").body)["busy"]) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  const auto cancel = post(api, "/api/cancel");
+  worker.join();
+  EXPECT_EQ(cancel.status, 200) << cancel.body;
+  EXPECT_EQ(slow.status, 409) << slow.body;
+  EXPECT_TRUE(contains(error_of(slow), "'check' was cancelled")) << slow.body;
+  const json state = json::parse(get(api, "/api/state").body);
+  EXPECT_FALSE(state["check"]);
+  EXPECT_EQ(state["journal_length"], 2);
+  EXPECT_EQ(json::parse(get(api, "/api/progress").body)["busy"], false);
+  EXPECT_EQ(post(api, "/api/check").status, 200);  // and the next one runs
+}
+
 // ---------- over HTTP ----------
 
 struct Served {
