@@ -201,7 +201,7 @@ TEST(ServerKill, JournalsSurviveKillNine) {
     const Serve serve = start_serve(model, journal, dir.path());
     ASSERT_GT(serve.port, 0) << "trial " << trial;
     std::atomic<bool> stop{false};
-    std::atomic<std::size_t> acknowledged{0};  // journal length of the last accepted command
+    std::atomic<std::size_t> acknowledged{2};  // journal length of the last accepted command (load, frame)
     std::thread sender([&] {
       httplib::Client client("127.0.0.1", serve.port);
       std::mt19937 local(trial);
@@ -236,7 +236,7 @@ TEST(ServerKill, JournalsSurviveKillNine) {
     // The journal holds every acknowledged command, and at most the one in flight besides.
     EXPECT_GE(entries->size(), acknowledged.load()) << "trial " << trial;
     EXPECT_LE(entries->size(), acknowledged.load() + 1) << "trial " << trial;
-    if (acknowledged > 2) ++trials_with_commands;
+    if (acknowledged > 3) ++trials_with_commands;
     // It replays to the state of its last line.
     Session session;
     const JournalRunResult run = run_journal(session, journal);
