@@ -207,6 +207,8 @@ Expected<int> HttpServer::start() {
   }
   impl_->port = port;
   impl_->thread = std::thread([&svr] { svr.listen_after_bind(); });
+  // Serving before returning: a stop() before the loop starts would not reach it (and join for ever).
+  for (int i = 0; i < 5000 && !svr.is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   return port;
 }
 
