@@ -63,9 +63,9 @@ std::vector<std::uint32_t> intersect(const std::vector<std::uint32_t>& a, const 
 // leaves a gap).
 // When the group's surfaces are joined only through other surfaces of the component (a fillet split
 // in two patches, the face's nodes on the outer ones), those are added, provided the surface turns
-// by less than kMaxTurnDeg across the face (normals at its nodes): two planes tangent to opposite
+// by at most kMaxTurnDeg from the mean of the normals at its nodes: two planes tangent to opposite
 // sides of a tube are joined through the tube, and a face from one to the other folds.
-constexpr double kMaxTurnDeg = 100.0;
+constexpr double kMaxTurnDeg = 80.0;
 
 std::vector<std::uint32_t> smooth_group(const GeometryModel& geometry, const std::vector<PrimalNode>& nodes,
                                         const std::array<std::uint32_t, 4>& face_nodes,
@@ -148,12 +148,16 @@ std::vector<std::uint32_t> smooth_group(const GeometryModel& geometry, const std
       for (std::uint32_t x = member; x != group.front(); x = from.at(x)) extended.push_back(x);
     }
     if (!joined || !normal_at) continue;
+    // The boundary under the face must not fold: every node's normal within kMaxTurnDeg of their mean
+    // (a side of a rounded cube: 55 deg at its four rounded corners, more on a coarse mesh; a half
+    // tube: 90).
+    std::array<Vec3, 4> normals;
+    Vec3 mean{0, 0, 0};
+    for (int i = 0; i < 4; ++i) mean = mean + (normals[i] = normal_at(face_nodes[i]));
+    if (norm(mean) < 1e-9) continue;
+    mean = (1.0 / norm(mean)) * mean;
     const double min_dot = std::cos(kMaxTurnDeg * std::acos(-1.0) / 180.0);
-    bool flat_enough = true;
-    for (int i = 0; i < 4 && flat_enough; ++i)
-      for (int j = i + 1; j < 4; ++j)
-        if (dot(normal_at(face_nodes[i]), normal_at(face_nodes[j])) < min_dot) flat_enough = false;
-    if (!flat_enough) continue;
+    if (std::any_of(normals.begin(), normals.end(), [&](const Vec3& n) { return dot(n, mean) < min_dot; })) continue;
     std::sort(extended.begin(), extended.end());
     extended.erase(std::unique(extended.begin(), extended.end()), extended.end());
     if (best.empty() || extended.size() < best.size()) best = extended;
@@ -179,11 +183,77 @@ std::array<std::uint32_t, 2> curve_chain(const GeometryModel& geometry, const st
   return {0, 0};
 }
 
-// On its corner; else projected on the nearest sharp curve it touches; else on the nearest surface
-// it touches; else at its centre. A vertex that is not a corner (a circle's seam end) and a smooth or
-// seam curve are not features: a node is not pinned to them.
-PrimalNode place_node(const GeometryModel& geometry, const BoundaryProjector& projector, const DualZone& zone,
-                      std::uint32_t z) {
+// Each zone's part of the boundary: the boundary faces with a vertex in the zone, their area-weighted
+// centroid and mean outer normal (each face weighted by the share of its vertices in the zone).
+struct BoundaryPatch {
+  std::vector<BoundaryFaceId> faces;
+  Vec3 centre{};
+  Vec3 normal{};  // unit, or 0
+  double weight = 0;
+};
+
+std::vector<BoundaryPatch> boundary_patches(const TetMesh& mesh, const DualStructure& dual) {
+  std::vector<BoundaryPatch> out(dual.zones.size());
+  for (std::uint32_t f = 0; f < mesh.num_boundary_faces(); ++f) {
+    const auto v = mesh.boundary_face_vertices(BoundaryFaceId(f));
+    const Vec3 c = (1.0 / 3.0) * (mesh.point(v[0]) + mesh.point(v[1]) + mesh.point(v[2]));
+    const double area = mesh.boundary_face_area(BoundaryFaceId(f));
+    Vec3 n = mesh.boundary_face_normal(BoundaryFaceId(f));
+    if (norm(n) > 0) n = (1.0 / norm(n)) * n;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t z = dual.vertex_zone[v[k].index()];
+      if (z == UINT32_MAX) continue;
+      BoundaryPatch& p = out[z];
+      if (p.faces.empty() || p.faces.back() != BoundaryFaceId(f)) p.faces.push_back(BoundaryFaceId(f));
+      p.centre = p.centre + (area / 3.0) * c;
+      p.normal = p.normal + (area / 3.0) * n;
+      p.weight += area / 3.0;
+    }
+  }
+  for (BoundaryPatch& p : out) {
+    if (p.weight > 0) p.centre = (1.0 / p.weight) * p.centre;
+    if (norm(p.normal) > 1e-12) p.normal = (1.0 / norm(p.normal)) * p.normal;
+  }
+  return out;
+}
+
+// Where the line through the patch's centroid along its mean normal meets the patch (the hit nearest
+// the centroid): the middle of the zone's boundary as seen from the part, e.g. the round of a rounded
+// corner for a zone spanning three faces there, the centroid itself on a flat face. Returns the face.
+BoundaryFaceId patch_middle(const TetMesh& mesh, const BoundaryPatch& patch, Vec3& hit) {
+  BoundaryFaceId best_face;
+  double best = std::numeric_limits<double>::infinity();
+  const Vec3& o = patch.centre;
+  const Vec3& d = patch.normal;
+  for (BoundaryFaceId f : patch.faces) {
+    const auto v = mesh.boundary_face_vertices(f);
+    const Vec3 a = mesh.point(v[0]), e1 = mesh.point(v[1]) - a, e2 = mesh.point(v[2]) - a;
+    const Vec3 p = cross(d, e2);
+    const double det = dot(e1, p);
+    if (std::abs(det) < 1e-14 * norm(e1) * norm(e2)) continue;
+    const Vec3 s = o - a;
+    const double u = dot(s, p) / det;
+    const Vec3 q = cross(s, e1);
+    const double w = dot(d, q) / det;
+    const double tol = 1e-9;
+    if (u < -tol || w < -tol || u + w > 1 + tol) continue;
+    const double t = dot(e2, q) / det;
+    if (std::abs(t) < best) {
+      best = std::abs(t);
+      best_face = f;
+      hit = o + t * d;
+    }
+  }
+  return best_face;
+}
+
+// On its corner; else projected on the nearest sharp curve it touches; else on the surface it
+// touches at the middle of its part of the boundary (patch_middle: a zone at a rounded corner of a
+// part with no sharp curve goes on the round, not on the flat face nearest its volume centre); else
+// at its centre. A vertex that is not a corner (a circle's seam end) and a smooth or seam curve are not
+// features: a node is not pinned to them.
+PrimalNode place_node(const TetMesh& mesh, const GeometryModel& geometry, const BoundaryProjector& projector, const DualZone& zone,
+                      const BoundaryPatch& patch, std::uint32_t z) {
   PrimalNode node;
   node.zone = z;
   node.position = zone.centre;
@@ -205,6 +275,17 @@ PrimalNode place_node(const GeometryModel& geometry, const BoundaryProjector& pr
     }
   }
   if (std::isfinite(best) || zone.dim == 3) return node;
+  // The middle of its part of the boundary, on the surface there.
+  Vec3 hit;
+  if (patch.weight > 0 && norm(patch.normal) > 0.5 && geometry.face_surface.size() > 0) {
+    const BoundaryFaceId f = patch_middle(mesh, patch, hit);
+    if (f.valid() && f.index() < geometry.face_surface.size() && geometry.face_surface[f.index()].valid()) {
+      const SurfaceId surface = geometry.face_surface[f.index()];
+      node.position = projector.project_on_trimmed_surface(surface, hit).point;
+      node.on = Classification{2, surface.value};
+      return node;
+    }
+  }
   std::vector<std::uint32_t> surfaces;
   if (zone.dim == 2) surfaces = zone.entities;
   for (std::uint32_t id : zone.dim < 2 ? zone.entities : std::vector<std::uint32_t>{}) {
@@ -225,36 +306,85 @@ PrimalNode place_node(const GeometryModel& geometry, const BoundaryProjector& pr
   return node;
 }
 
-// The sheet piece in tet t and a point on it (mean of its cuts on t's edges).
-bool piece_plane(const TetMesh& mesh, const DualSheet& sheet, TetId t, std::uint32_t piece, Vec3& point, Vec3& normal) {
-  auto it = std::lower_bound(sheet.pieces.begin(), sheet.pieces.end(), std::make_pair(t.value, piece),
-                             [](const SheetTetPiece& p, const std::pair<std::uint32_t, std::uint32_t>& key) {
-                               return std::make_pair(p.tet.value, p.piece) < key;
-                             });
-  if (it == sheet.pieces.end() || it->tet != t || it->piece != piece) return false;
-  normal = it->normal;
-  Vec3 sum{0, 0, 0};
-  int n = 0;
-  for (int e = 0; e < 6; ++e) {
-    const EdgeId edge = mesh.tet_edge(t, e);
-    auto c = std::lower_bound(sheet.cuts.begin(), sheet.cuts.end(), std::make_pair(edge.value, piece),
-                              [](const EdgeCut& cut, const std::pair<std::uint32_t, std::uint32_t>& key) {
-                                return std::make_pair(cut.edge.value, cut.piece) < key;
-                              });
-    if (c != sheet.cuts.end() && c->edge == edge && c->piece == piece) {
-      sum = sum + c->point;
-      ++n;
-    }
-  }
-  point = n > 0 ? (1.0 / n) * sum : mesh.tet_centroid(t);
-  return true;
-}
-
 template <std::size_t N>
 Vec3 nodes_centre(const BlockStructure& blocks, const std::array<std::uint32_t, N>& nodes) {
   Vec3 sum{0, 0, 0};
   for (std::uint32_t n : nodes) sum = sum + blocks.nodes[n].position;
   return (1.0 / static_cast<double>(N)) * sum;
+}
+
+// A corner whose scaled Jacobian is within this of 0 is flat (nodes collinear or coplanar): degenerate,
+// not inverted.
+constexpr double kDegenerateCorner = 1e-6;
+
+std::string node_where(const PrimalNode& n) {
+  const char* dims[4] = {"vertex", "curve", "surface", "volume"};
+  if (n.on.dim >= 3) return fmt::format("node {} inside at {}", n.zone, point_text(n.position));
+  return fmt::format("node {} on {} {} at {}", n.zone, dims[n.on.dim], n.on.id, point_text(n.position));
+}
+
+// A sharp curve is concave when the part's inside spans more than 180 degrees around it: the face on
+// one side rises above the other's outer plane. Read at the curve's first segment.
+bool concave_curve(const TetMesh& mesh, const GeometryModel& geometry, std::uint32_t curve) {
+  const GeomCurve& c = geometry.curves[curve];
+  if (c.kind != CurveKind::sharp || c.segments.empty()) return false;
+  const VertexId a = c.segments.front()[0], b = c.segments.front()[1];
+  std::vector<BoundaryFaceId> faces;
+  for (std::uint32_t f = 0; f < mesh.num_boundary_faces() && faces.size() < 2; ++f) {
+    const auto v = mesh.boundary_face_vertices(BoundaryFaceId(f));
+    const bool has_a = v[0] == a || v[1] == a || v[2] == a, has_b = v[0] == b || v[1] == b || v[2] == b;
+    if (has_a && has_b) faces.push_back(BoundaryFaceId(f));
+  }
+  if (faces.size() < 2) return false;
+  const Vec3 m = 0.5 * (mesh.point(a) + mesh.point(b));
+  const auto v = mesh.boundary_face_vertices(faces[1]);
+  const Vec3 c1 = (1.0 / 3.0) * (mesh.point(v[0]) + mesh.point(v[1]) + mesh.point(v[2]));
+  return dot(c1 - m, mesh.boundary_face_normal(faces[0])) > 0;
+}
+
+// The problem of a block whose worst corner is flat (degenerate: collinear or coplanar nodes, typically
+// a missing mirror sheet at a concave curve) or turned inside out (inverted).
+std::string corner_problem(const TetMesh& mesh, const GeometryModel& geometry, const BlockStructure& out,
+                           const DualStructure& dual, std::uint32_t b) {
+  const Block& block = out.blocks[b];
+  int worst = 0;
+  double worst_j = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 8; ++i) {
+    const auto& nb = kHexCornerNeighbours[i];
+    const Vec3 p = out.nodes[block.nodes[i]].position;
+    const Vec3 e0 = out.nodes[block.nodes[nb[0]]].position - p, e1 = out.nodes[block.nodes[nb[1]]].position - p,
+               e2 = out.nodes[block.nodes[nb[2]]].position - p;
+    const double l = norm(e0) * norm(e1) * norm(e2);
+    const double j = l > 0 ? dot(cross(e0, e1), e2) / l : 0.0;
+    if (j < worst_j) worst_j = j, worst = i;
+  }
+  const auto& nb = kHexCornerNeighbours[worst];
+  std::string nodes;
+  for (int k : {worst, nb[0], nb[1], nb[2]})
+    nodes += (nodes.empty() ? "" : "; ") + node_where(out.nodes[block.nodes[k]]);
+  const std::string head = fmt::format("block {} (dual node {} at {})", b, block.dual_node,
+                                       point_text(dual.nodes[block.dual_node].centre));
+  if (worst_j > kDegenerateCorner)
+    return fmt::format("{} is inverted: its corner at node {} has scaled Jacobian {:.3g} ({})", head,
+                       block.nodes[worst], worst_j, nodes);
+  std::string advice = "move one of the sheets so that the nodes spread out";
+  for (int k : {worst, nb[0], nb[1], nb[2]}) {
+    const PrimalNode& n = out.nodes[block.nodes[k]];
+    std::vector<std::uint32_t> curves;
+    if (n.on.dim == 1) curves.push_back(n.on.id);
+    if (n.on.dim == 0)
+      for (CurveId c : geometry.vertices[n.on.id].curves) curves.push_back(c.value);
+    for (std::uint32_t c : curves)
+      if (concave_curve(mesh, geometry, c)) {
+        advice = fmt::format("node {} lies on concave curve {}: the sheet that continues one of the faces meeting there "
+                             "across the part (its mirror sheet) is missing; add it",
+                             n.zone, c);
+        break;
+      }
+  }
+  return fmt::format("{} is degenerate: its corner at node {} is flat (scaled Jacobian {:.2g}: nodes collinear or coplanar: "
+                     "{}); {}",
+                     head, block.nodes[worst], worst_j, nodes, advice);
 }
 
 }  // namespace
@@ -283,122 +413,31 @@ std::size_t BlockStructure::boundary_faces() const {
       std::count_if(faces.begin(), faces.end(), [](const BlockFace& f) { return f.blocks[1] == UINT32_MAX; }));
 }
 
-// The side of `sheet` that `zone` lies on near `at`: from the cut of the sheet nearest `at` on an
-// edge with an end in the zone (that end is on the cut's side exactly: the sheet separates the two
-// ends), measured against `normal`, the sheet's orientation at the dual node. 0 when the sheet cuts
-// no edge of the zone. Cost: O(cuts of the sheet).
-double zone_side(const TetMesh& mesh, const DualSheet& sheet, const DualStructure& dual, std::uint32_t zone,
-                 const Vec3& at, const Vec3& normal) {
-  double best = std::numeric_limits<double>::infinity(), side = 0;
-  for (const EdgeCut& c : sheet.cuts) {
-    const double d = norm(c.point - at);
-    if (d >= best) continue;
-    const auto ends = mesh.edge_vertices(c.edge);
-    for (int e = 0; e < 2; ++e) {
-      const VertexId v = ends[e];
-      if (dual.vertex_zone[v.index()] != zone) continue;
-      // A cut without a normal (a hand-made sheet) is read against the node's plane.
-      const Vec3 n = norm(c.normal) > 0.5 ? (dot(c.normal, normal) >= 0 ? c.normal : -1.0 * c.normal) : normal;
-      // The two ends lie on the two sides: the side is read from the edge (robust to a cut at an end).
-      const double s = dot(mesh.point(v) - mesh.point(ends[1 - e]), n);
-      best = d;
-      side = s > 0 ? 1.0 : -1.0;
-    }
-  }
-  return side;
+Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
+                                        const BoundaryProjector& projector, const std::vector<SheetRef>& sheets,
+                                        const DualStructure& dual, const BlockOptions& options) {
+  return extract_blocks(mesh, geometry, projector, dual, assemble_block_topology(mesh, sheets, dual), options);
 }
 
 Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
-                                        const BoundaryProjector& projector, const std::vector<SheetRef>& sheets,
-                                        const DualStructure& dual, const BlockOptions&) {
+                                        const BoundaryProjector& projector, const DualStructure& dual,
+                                        const BlockTopology& topology, const BlockOptions&) {
   BlockStructure out;
   out.nodes.reserve(dual.zones.size());
-  for (std::uint32_t z = 0; z < dual.zones.size(); ++z) out.nodes.push_back(place_node(geometry, projector, dual.zones[z], z));
+  const std::vector<BoundaryPatch> patches = boundary_patches(mesh, dual);
+  for (std::uint32_t z = 0; z < dual.zones.size(); ++z)
+    out.nodes.push_back(place_node(mesh, geometry, projector, dual.zones[z], patches[z], z));
 
-  std::map<std::uint32_t, const DualSheet*> sheet_by_id;
-  for (const SheetRef& s : sheets) sheet_by_id[s.id] = s.sheet;
-
-  for (std::uint32_t n = 0; n < dual.nodes.size(); ++n) {
-    const DualNode& node = dual.nodes[n];
-    const std::string node_text = fmt::format("dual node {} (sheets {}, {} and {} at {})", n, node.label[0].sheet,
-                                              node.label[1].sheet, node.label[2].sheet, point_text(node.centre));
-    // The local plane of each of the three sheets at the node.
-    std::array<Vec3, 3> plane_point{}, plane_normal{};
-    for (int k = 0; k < 3; ++k) {
-      const DualSheet* sheet = sheet_by_id.at(node.label[k].sheet);
-      bool found = false;
-      for (TetId t : node.tets)
-        if (piece_plane(mesh, *sheet, t, node.label[k].piece, plane_point[k], plane_normal[k])) {
-          found = true;
-          break;
-        }
-      if (!found) return internal_error(node_text + ": a sheet of its label does not cross its tets");
-    }
-    // Candidate zones: those bounded by the three sheets; keep the 8 nearest (section 5.3).
-    struct Candidate {
-      double distance;
-      std::uint32_t zone;
-      Vec3 nearest;
-    };
-    std::vector<Candidate> candidates;
-    for (std::uint32_t z = 0; z < dual.zones.size(); ++z) {
-      const DualZone& zone = dual.zones[z];
-      bool has_all = true;
-      for (const auto& m : node.label)
-        has_all = has_all && std::binary_search(zone.bounding_sheets.begin(), zone.bounding_sheets.end(), m.sheet);
-      if (!has_all) continue;
-      Candidate c{std::numeric_limits<double>::infinity(), z, {}};
-      // Its nearest vertex: zones one tet thick have vertices but no uncut tet.
-      for (VertexId v : zone.vertices) {
-        const double d = norm(mesh.point(v) - node.centre);
-        if (d < c.distance) c.distance = d, c.nearest = mesh.point(v);
-      }
-      candidates.push_back(c);
-    }
-    if (candidates.size() < 8)
-      return input_error(fmt::format("{}: only {} zones lie around it, a block needs 8: a sheet there ends or is "
-                                     "missing (check the sheets' stops)",
-                                     node_text, candidates.size()));
-    std::sort(candidates.begin(), candidates.end(),
-              [](const Candidate& a, const Candidate& b) { return std::tie(a.distance, a.zone) < std::tie(b.distance, b.zone); });
-    candidates.resize(8);
-
-    // Right-handed axes: flip the third sheet's side if the three normals are left-handed.
-    const double handedness = dot(cross(plane_normal[0], plane_normal[1]), plane_normal[2]);
+  if (!topology.problems.empty()) {
+    const Violation& first = topology.problems.front();
+    return input_error(fmt::format("the dual structure gives no blocks ({} problem{}; first, rule {}: {})",
+                                   topology.problems.size(), topology.problems.size() > 1 ? "s" : "", first.rule,
+                                   first.message));
+  }
+  for (const TopologyBlock& t : topology.blocks) {
     Block block;
-    block.dual_node = n;
-    std::array<std::uint32_t, 8> filled_by;
-    filled_by.fill(UINT32_MAX);
-    for (const Candidate& c : candidates) {
-      int octant = 0;
-      for (int k = 0; k < 3; ++k) {
-        double side = zone_side(mesh, *sheet_by_id.at(node.label[k].sheet), dual, c.zone, node.centre, plane_normal[k]);
-        if (side == 0) side = dot(c.nearest - plane_point[k], plane_normal[k]);
-        if (k == 2 && handedness < 0) side = -side;
-        if (side > 0) octant |= 1 << k;
-      }
-      const int corner = kOctantCorner[octant];
-      if (filled_by[corner] != UINT32_MAX) {
-        // The usual cause: two of the sheets run side by side (a few tets apart) instead of crossing.
-        std::string why = "the sheets do not cross cleanly there";
-        double closest = 90;
-        for (int i = 0; i < 3; ++i)
-          for (int j = i + 1; j < 3; ++j) {
-            const double angle = std::acos(std::min(1.0, std::abs(dot(plane_normal[i], plane_normal[j])))) * 180 / std::numbers::pi;
-            if (angle < 30 && angle < closest) {
-              closest = angle;
-              why = fmt::format("sheets {} and {} meet at {:.0f} deg there: they run side by side rather than cross "
-                                "(move one of them or remove it)",
-                                node.label[i].sheet, node.label[j].sheet, angle);
-            }
-          }
-        return input_error(fmt::format("{}: zones {} and {} lie on the same side of all three sheets ({}{}{}); {}",
-                                       node_text, filled_by[corner], c.zone, octant & 1 ? '+' : '-',
-                                       octant & 2 ? '+' : '-', octant & 4 ? '+' : '-', why));
-      }
-      filled_by[corner] = c.zone;
-      block.nodes[corner] = c.zone;
-    }
+    block.dual_node = t.dual_node;
+    block.nodes = t.zones;  // a primal node per zone, same index
     std::array<Vec3, 8> corners;
     for (int i = 0; i < 8; ++i) corners[i] = out.nodes[block.nodes[i]].position;
     block.min_corner_jacobian = hex_min_scaled_jacobian(corners);
@@ -524,10 +563,8 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
   out.min_corner_jacobian = out.blocks.empty() ? 0 : std::numeric_limits<double>::infinity();
   for (const Block& b : out.blocks) out.min_corner_jacobian = std::min(out.min_corner_jacobian, b.min_corner_jacobian);
   for (const Block& b : out.blocks)
-    if (b.min_corner_jacobian <= 0)
-      out.conformity_problems.push_back(fmt::format("block {} (dual node {} at {}) is inverted: min corner scaled Jacobian {:.3g}",
-                                                    &b - out.blocks.data(), b.dual_node,
-                                                    point_text(dual.nodes[b.dual_node].centre), b.min_corner_jacobian));
+    if (b.min_corner_jacobian <= kDegenerateCorner)
+      out.conformity_problems.push_back(corner_problem(mesh, geometry, out, dual, static_cast<std::uint32_t>(&b - out.blocks.data())));
   out.conforming = out.conformity_problems.empty();
   return out;
 }

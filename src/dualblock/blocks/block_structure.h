@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "dualblock/core/error.h"
+#include "dualblock/dual/block_topology.h"
 #include "dualblock/dual/dual_structure.h"
 #include "dualblock/geometry/projection.h"
 
@@ -68,6 +69,10 @@ struct BlockOptions {};
 Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
                                         const BoundaryProjector& projector, const std::vector<SheetRef>& sheets,
                                         const DualStructure& dual, const BlockOptions& options = {});
+// The same from the topology `check` assembled (ValidityReport::topology): the blocks are its blocks.
+Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
+                                        const BoundaryProjector& projector, const DualStructure& dual,
+                                        const BlockTopology& topology, const BlockOptions& options = {});
 
 // Scaled Jacobian at the 8 corners of a hex (VTK order): min over corners of det(e1,e2,e3)/(|e1||e2||e3|).
 double hex_min_scaled_jacobian(const std::array<Vec3, 8>& corners);

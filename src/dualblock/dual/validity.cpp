@@ -202,6 +202,9 @@ ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry
 
   for (auto& rule : by_rule)
     for (auto& v : rule) out.push_back(std::move(v));
+  // Rules 9-11: what `blocks` would meet (the octants at every dual node, faces, coverage).
+  report.topology = assemble_block_topology(mesh, sheets, dual, options.topology);
+  for (const Violation& v : report.topology.problems) out.push_back(v);
   report.valid = out.empty();
 
   // Sheets grazing a corner: the cut nearest each corner vertex, per sheet.

@@ -1,5 +1,7 @@
 #include "dualblock/session/session.h"
 
+#include "dualblock/hex/hex_volume.h"
+
 #include <algorithm>
 #include <chrono>
 #include <sstream>
@@ -276,7 +278,8 @@ Status Session::run_blocks() {
   }
   const auto start = std::chrono::steady_clock::now();
   options_.callbacks.report_progress("blocks", -1);
-  auto blocks = extract_blocks(state_.model->mesh, state_.model->geometry, projector(), sheet_refs(), state_.check->dual);
+  auto blocks = extract_blocks(state_.model->mesh, state_.model->geometry, projector(), state_.check->dual,
+                               state_.check->validity.topology);
   if (!blocks) return blocks.error();
   auto stage = std::make_shared<BlockStage>();
   stage->blocks = std::move(*blocks);
@@ -305,6 +308,8 @@ Status Session::run_hex(const nlohmann::json& command) {
   auto stage = std::make_shared<HexStage>();
   stage->mesh = std::move(*mesh);
   stage->quality = measure_hex_quality(stage->mesh, &projector());
+  stage->volume = hex_mesh_volume(stage->mesh);
+  for (std::size_t t = 0; t < state_.model->mesh.num_tets(); ++t) stage->part_volume += state_.model->mesh.tet_volume(TetId(t));
   stage->options = options;
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   state_.hex = std::move(stage);

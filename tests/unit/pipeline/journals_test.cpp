@@ -170,11 +170,22 @@ TEST(Journals, ZonesCrossedByTwoLinesBreakRuleFive) {
   const json r = run("cylinder_rule5.jsonl");
   EXPECT_EQ(r.at("singularity").at("lines"), 4);
   EXPECT_EQ(r.at("validity").at("valid"), false);
-  const json& violations = r.at("validity").at("violations");
+  // The axial sheet crosses the lateral boundary sheet and a cap sheet twice, on the two sides of
+  // the cylinder, with no sheet between the crossings: both would be one block (rule 10, per cap).
+  json violations = json::array();
+  std::size_t twice = 0;
+  for (const json& v : r.at("validity").at("violations")) {
+    if (v.at("rule") == 5) violations.push_back(v);
+    if (v.at("rule") != 10) continue;
+    ++twice;
+    EXPECT_NE(v.at("message").get<std::string>().find("crossing twice"), std::string::npos) << v.at("message");
+    EXPECT_EQ(v.at("zones").size(), 8u);
+  }
+  EXPECT_EQ(twice, 2u);
+  EXPECT_EQ(r.at("validity").at("violations").size(), 4u);
   ASSERT_EQ(violations.size(), 2u);
   std::set<std::uint32_t> lines;
   for (const json& v : violations) {
-    EXPECT_EQ(v.at("rule"), 5);
     ASSERT_EQ(v.at("zones").size(), 1u);
     ASSERT_EQ(v.at("entities").size(), 2u);
     for (const json& e : v.at("entities")) {
@@ -194,9 +205,10 @@ TEST(Journals, ZonesCrossedByTwoLinesBreakRuleFive) {
 }
 
 
-TEST(Journals, SheetsSideBySideAreNamedWhenBlocksFail) {
+TEST(Journals, SheetsSideBySideAreNamedByCheckAndBlocks) {
   // Two x sheets 0.09 apart (1.5 edges) do not cross: the dual node they seem to make with a third
-  // sheet fails, and the message names the pair.
+  // sheet fails. `check` finds it (it used to call this valid and let `blocks` fail) and names the
+  // pair; `blocks` refuses with the same reason.
   Session session;
   const auto dir = std::filesystem::path(DUALBLOCK_TEST_DATA_DIR) / "models";
   for (const json& cmd : {json{{"cmd", "load"}, {"path", "cube.geo"}, {"tets", 20000}}, json{{"cmd", "frame"}},
@@ -207,10 +219,18 @@ TEST(Journals, SheetsSideBySideAreNamedWhenBlocksFail) {
     const Status s = session.execute(cmd, dir);
     ASSERT_TRUE(s.ok()) << cmd.dump() << ": " << s.error().message;
   }
+  const json validity = session.report().at("validity");
+  EXPECT_EQ(validity.at("valid"), false);
+  std::size_t named = 0;
+  for (const json& v : validity.at("violations")) {
+    EXPECT_EQ(v.at("rule"), 9) << v.at("message");
+    const std::string message = v.at("message");
+    if (message.find("sheets 1 and 4 cross at 0.0 deg") != std::string::npos) ++named;
+  }
+  EXPECT_GE(named, 1u);
   const Status blocks = session.execute({{"cmd", "blocks"}}, dir);
   ASSERT_FALSE(blocks.ok());
-  EXPECT_NE(blocks.error().message.find("sheets 1 and 4 meet at 0 deg there: they run side by side"), std::string::npos)
-      << blocks.error().message;
+  EXPECT_NE(blocks.error().message.find("sheets 1 and 4 cross at 0.0 deg"), std::string::npos) << blocks.error().message;
 }
 
 
