@@ -68,4 +68,28 @@ if dim is not None:
     print("dims=%s" % ",".join(str(int(dim.GetValue(p))) for p in range(g.GetNumberOfPoints())))
 )";
 
+// VTK's Verdict on a .vtu, summed: hexahedra, inverted (scaled Jacobian <= 0), min_sj and volume (the
+// sum of Verdict's hex volumes). Short output for meshes of any size.
+inline constexpr const char* kVtkVerdictSummary = R"(import sys
+from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
+from vtkmodules.vtkFiltersVerdict import vtkMeshQuality
+r = vtkXMLUnstructuredGridReader()
+r.SetFileName(sys.argv[1])
+r.Update()
+g = r.GetOutput()
+def measure(setter):
+    q = vtkMeshQuality()
+    q.SetInputData(g)
+    setter(q)
+    q.Update()
+    a = q.GetOutput().GetCellData().GetArray("Quality")
+    return [a.GetValue(c) for c in range(g.GetNumberOfCells())]
+sj = measure(lambda q: q.SetHexQualityMeasureToScaledJacobian())
+vol = measure(lambda q: q.SetHexQualityMeasureToVolume())
+print("hexahedra=%d" % sum(1 for c in range(g.GetNumberOfCells()) if g.GetCellType(c) == 12))
+print("inverted=%d" % sum(1 for x in sj if x <= 0))
+print("min_sj=%.17g" % min(sj, default=float("nan")))
+print("volume=%.17g" % sum(vol))
+)";
+
 }  // namespace dualblock::testing

@@ -476,10 +476,17 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
   }
 
   // The outer normal of the boundary at a primal node (the nearest boundary face's).
+  // Averaged over the faces around the nearest one's vertices: one facet of a coarse round is off by
+  // tens of degrees.
+  std::vector<std::vector<std::uint32_t>> vertex_faces(mesh.num_vertices());
+  for (std::uint32_t f = 0; f < mesh.num_boundary_faces(); ++f)
+    for (VertexId v : mesh.boundary_face_vertices(BoundaryFaceId(f))) vertex_faces[v.index()].push_back(f);
   const std::function<Vec3(std::uint32_t)> boundary_normal = [&](std::uint32_t node) {
-    const BoundaryProjectionResult nearest = projector.project_on_boundary(out.nodes[node].position);
+    const BoundaryProjectionResult nearest = projector.project_on_boundary_facets(out.nodes[node].position);
     if (!nearest.face.valid()) return Vec3{0, 0, 0};
-    const Vec3 n = mesh.boundary_face_normal(nearest.face);
+    Vec3 n{0, 0, 0};
+    for (VertexId v : mesh.boundary_face_vertices(nearest.face))
+      for (std::uint32_t f : vertex_faces[v.index()]) n = n + mesh.boundary_face_normal(BoundaryFaceId(f));
     return norm(n) > 0 ? (1.0 / norm(n)) * n : n;
   };
   std::vector<std::uint32_t> s0, c0, s1, c1;

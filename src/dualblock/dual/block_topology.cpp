@@ -54,28 +54,27 @@ bool piece_plane(const TetMesh& mesh, const DualSheet& sheet, TetId t, std::uint
   return true;
 }
 
-// The side of `sheet` that `zone` lies on near `at`: from the cut of the sheet nearest `at` on an
-// edge with an end in the zone (that end is on the cut's side exactly: the sheet separates the two
-// ends), measured against `normal`, the sheet's orientation at the dual node. 0 when the sheet cuts
-// no edge of the zone. Cost: O(cuts of the sheet).
+// The side of `sheet` that `zone` lies on near `at`: the two ends of a cut edge lie on the two sides
+// of the sheet, so each cut with an end in the zone tells the zone's side along the edge; the
+// kSideVotes cuts nearest `at` vote, each by its edge's component along `normal` (the sheet's normal
+// at the dual node), so that an edge running almost along the sheet counts little. 0 when the sheet
+// cuts no edge of the zone. Cost: O(cuts of the sheet).
+constexpr std::size_t kSideVotes = 6;
+
 double zone_side(const TetMesh& mesh, const DualSheet& sheet, const DualStructure& dual, std::uint32_t zone,
                  const Vec3& at, const Vec3& normal) {
-  double best = std::numeric_limits<double>::infinity(), side = 0;
+  std::vector<std::pair<double, double>> votes;  // (distance to at, signed length along normal)
   for (const EdgeCut& c : sheet.cuts) {
-    const double d = norm(c.point - at);
-    if (d >= best) continue;
     const auto ends = mesh.edge_vertices(c.edge);
-    for (int e = 0; e < 2; ++e) {
-      const VertexId v = ends[e];
-      if (dual.vertex_zone[v.index()] != zone) continue;
-      // A cut without a normal (a hand-made sheet) is read against the node's plane.
-      const Vec3 n = norm(c.normal) > 0.5 ? (dot(c.normal, normal) >= 0 ? c.normal : -1.0 * c.normal) : normal;
-      const double s = dot(mesh.point(v) - mesh.point(ends[1 - e]), n);
-      best = d;
-      side = s > 0 ? 1.0 : -1.0;
-    }
+    for (int e = 0; e < 2; ++e)
+      if (dual.vertex_zone[ends[e].index()] == zone)
+        votes.emplace_back(norm(c.point - at), dot(mesh.point(ends[e]) - mesh.point(ends[1 - e]), normal));
   }
-  return side;
+  const std::size_t k = std::min(kSideVotes, votes.size());
+  std::partial_sort(votes.begin(), votes.begin() + static_cast<std::ptrdiff_t>(k), votes.end());
+  double sum = 0;
+  for (std::size_t i = 0; i < k; ++i) sum += votes[i].second;
+  return sum > 0 ? 1.0 : sum < 0 ? -1.0 : 0.0;
 }
 
 double mean_edge(const TetMesh& mesh, const std::vector<TetId>& tets) {
@@ -111,6 +110,27 @@ std::optional<NodeFrame> node_frame(const TetMesh& mesh, const std::map<std::uin
         break;
       }
     if (!found) return std::nullopt;
+    // The normal: the mean of the sheet's piece normals near the node, weighted by the area of their
+    // cut polygons (a piece through a vertex of its tet has a tiny polygon and a meaningless normal).
+    const double reach = 2 * mean_edge(mesh, node.tets) + [&] {
+      double r = 0;
+      for (TetId t : node.tets) r = std::max(r, norm(mesh.tet_centroid(t) - node.centre));
+      return r;
+    }();
+    Vec3 sum{0, 0, 0};
+    for (const SheetTetPiece& piece : sheet->pieces) {
+      if (piece.num_cuts < 3 || norm(mesh.tet_centroid(piece.tet) - node.centre) > reach) continue;
+      std::array<Vec3, 4> q{};
+      for (std::uint8_t c = 0; c < piece.num_cuts && c < 4; ++c) q[c] = sheet->cuts[piece.cuts[c]].point;
+      // The largest triangle on its cuts (a quad's cuts come in any order).
+      double area = 0.5 * norm(cross(q[1] - q[0], q[2] - q[0]));
+      if (piece.num_cuts == 4)
+        for (const auto& [i, j, l] : {std::array<int, 3>{0, 1, 3}, {0, 2, 3}, {1, 2, 3}})
+          area = std::max(area, 0.5 * norm(cross(q[j] - q[i], q[l] - q[i])));
+      const Vec3 reference = norm(sum) > 0 ? sum : f.normal[k];
+      sum = sum + area * (dot(piece.normal, reference) >= 0 ? piece.normal : -1.0 * piece.normal);
+    }
+    if (norm(sum) > 1e-9) f.normal[k] = (1.0 / norm(sum)) * sum;
   }
   for (TetId t : node.tets) f.radius = std::max(f.radius, norm(mesh.tet_centroid(t) - node.centre));
   f.edge = mean_edge(mesh, node.tets);

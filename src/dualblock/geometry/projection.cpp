@@ -188,6 +188,15 @@ ProjectionResult BoundaryProjector::project_on_trimmed_curve(CurveId curve, cons
 }
 
 BoundaryProjectionResult BoundaryProjector::project_on_boundary(const Vec3& p) const {
+  BoundaryProjectionResult result = project_on_boundary_facets(p);
+  if (geometry_.cad && result.surface.valid()) {
+    result.point = geometry_.cad->project_on_surface(result.surface, p);
+    result.distance = norm(result.point - p);
+  }
+  return result;
+}
+
+BoundaryProjectionResult BoundaryProjector::project_on_boundary_facets(const Vec3& p) const {
   const AabbNearest nearest = boundary_tree_.nearest(p, [&](std::uint32_t i, const Vec3& x) {
     return face_closest(mesh_, BoundaryFaceId(i), x);
   });
@@ -199,7 +208,6 @@ BoundaryProjectionResult BoundaryProjector::project_on_boundary(const Vec3& p) c
   result.face = BoundaryFaceId(nearest.primitive);
   if (nearest.primitive < geometry_.face_surface.size()) result.surface = geometry_.face_surface[nearest.primitive];
   result.point = nearest.point;
-  if (geometry_.cad && result.surface.valid()) result.point = geometry_.cad->project_on_surface(result.surface, p);
   result.distance = norm(result.point - p);
   return result;
 }

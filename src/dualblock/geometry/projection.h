@@ -50,6 +50,8 @@ class BoundaryProjector {
   // The closest point over all boundary faces and the surface it lies on. With CAD the point is
   // then the CAD projection onto that surface. A mesh without boundary faces gives {p, infinity}.
   BoundaryProjectionResult project_on_boundary(const Vec3& p) const;
+  // The same on the mesh's boundary triangles only (never the CAD): the part as the tets see it.
+  BoundaryProjectionResult project_on_boundary_facets(const Vec3& p) const;
 
   const TetMesh& mesh() const { return mesh_; }
   const GeometryModel& geometry() const { return geometry_; }

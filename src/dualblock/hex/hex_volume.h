@@ -3,6 +3,7 @@
 #include <array>
 
 #include "dualblock/core/vec3.h"
+#include "dualblock/geometry/projection.h"
 #include "dualblock/hex/hex_mesh.h"
 
 namespace dualblock {
@@ -13,5 +14,13 @@ double hex_volume(const std::array<Vec3, 8>& corners);
 
 // Sum of hex_volume over the mesh. Cost: O(#hexes).
 double hex_mesh_volume(const HexMesh& mesh);
+
+// The volume the hex mesh covers of the part as its tets see it: hex_mesh_volume plus, for each
+// boundary quad, the sliver between the quad and the tet mesh's boundary triangles (the biquadratic
+// rule on the deviations of its edge midpoints and centre). A curved surface meshed with few hexes
+// loses the chord's sliver; this puts it back, so that the ratio to the tet volume measures coverage,
+// not faceting. A deviation over a quarter of the quad's size is not a sliver (a gap, or a face across
+// a feature) and counts nothing. Cost: O(#hexes + 5 #boundary quads log #boundary faces).
+double hex_mesh_volume_to_facets(const HexMesh& mesh, const BoundaryProjector& projector);
 
 }  // namespace dualblock

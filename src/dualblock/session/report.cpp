@@ -390,21 +390,22 @@ nlohmann::json hex_report(const HexStage& hex) {
   for (std::size_t b = 0; b < per_block.size(); ++b)
     block_quality.push_back({{"block", b}, {"cells", per_block[b].cells}, {"inverted", per_block[b].inverted},
                              {"min_scaled_jacobian", per_block[b].cells ? per_block[b].min_sj : 0.0}});
-  // Covering: the hexes fill the part (their volume within kCoverTolerance of the tets').
-  const double ratio = hex.part_volume > 0 ? hex.volume / hex.part_volume : 0.0;
+  // Covering: the hexes fill the part (the volume they cover, chord slivers of curved surfaces put
+  // back, within kCoverTolerance of the tets').
+  const double ratio = hex.part_volume > 0 ? hex.covered_volume / hex.part_volume : 0.0;
   const bool covering = std::abs(ratio - 1.0) <= kCoverTolerance;
   nlohmann::json problems = nlohmann::json::array();
   if (!covering)
-    problems.push_back(fmt::format("the hex mesh's volume {:.6g} is {:.2f}% {} the part's tet volume {:.6g} (tolerance "
-                                   "{:.0f}%): {}",
-                                   hex.volume, 100 * std::abs(ratio - 1.0), ratio < 1 ? "below" : "above", hex.part_volume,
-                                   100 * kCoverTolerance,
-                                   ratio < 1 ? "part of the part is not meshed or the blocks cut corners off curved "
-                                               "surfaces (more cells along curved block edges, or check the blocks' gaps)"
+    problems.push_back(fmt::format("the hex mesh covers {:.6g}, {:.2f}% {} the part's tet volume {:.6g} (tolerance {:.0f}%): "
+                                   "{}",
+                                   hex.covered_volume, 100 * std::abs(ratio - 1.0), ratio < 1 ? "below" : "above",
+                                   hex.part_volume, 100 * kCoverTolerance,
+                                   ratio < 1 ? "part of the part is not meshed, or block faces cut across its features"
                                              : "hexes overlap or bulge out of the part"));
   return {{"cells", hex.mesh.hexes.size()},
           {"nodes", hex.mesh.points.size()},
           {"volume", hex.volume},
+          {"covered_volume", hex.covered_volume},
           {"part_volume", hex.part_volume},
           {"volume_ratio", ratio},
           {"covering", covering},

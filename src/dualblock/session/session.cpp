@@ -309,6 +309,7 @@ Status Session::run_hex(const nlohmann::json& command) {
   stage->mesh = std::move(*mesh);
   stage->quality = measure_hex_quality(stage->mesh, &projector());
   stage->volume = hex_mesh_volume(stage->mesh);
+  stage->covered_volume = hex_mesh_volume_to_facets(stage->mesh, projector());
   for (std::size_t t = 0; t < state_.model->mesh.num_tets(); ++t) stage->part_volume += state_.model->mesh.tet_volume(TetId(t));
   stage->options = options;
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -56,7 +56,8 @@ struct HexStage {
   HexMesh mesh;
   HexQuality quality;
   HexMeshOptions options;
-  double volume = 0;       // of the hexes (hex_mesh_volume)
+  double volume = 0;          // of the hexes (hex_mesh_volume)
+  double covered_volume = 0;  // of the part the hexes cover (hex_mesh_volume_to_facets)
   double part_volume = 0;  // of the part's tets: the mesh covers the part when the two agree
   double seconds = 0;
 };
