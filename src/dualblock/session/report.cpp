@@ -248,7 +248,14 @@ nlohmann::json validity_report(const CheckStage& check) {
     for (const EntityRef& e : w.entities) entities.push_back({{"kind", e.kind}, {"id", e.id}});
     warnings.push_back({{"message", w.message}, {"entities", entities}, {"at", {w.at[0], w.at[1], w.at[2]}}});
   }
+  // Zones that are a corner of no block: regions the blocks would leave out of the mesh.
+  json uncovered = json::array();
+  for (std::uint32_t z : check.validity.topology.uncovered_zones) {
+    const DualZone& zone = check.dual.zones[z];
+    uncovered.push_back({{"zone", z}, {"tets", zone.tets.size()}, {"at", {zone.inside[0], zone.inside[1], zone.inside[2]}}});
+  }
   return {{"valid", check.validity.valid},
+          {"uncovered", uncovered},
           {"dual_zones", check.dual.zones.size()},
           {"dual_nodes", check.validity.dual_nodes},
           {"violations", violations},
@@ -346,6 +353,15 @@ std::string format_model_report(const nlohmann::json& r) {
                        b.at("boundary_faces").get<std::size_t>(), b.at("min_corner_jacobian").get<double>(),
                        b.at("conforming").get<bool>() ? "conforming" : "NOT conforming");
     for (const auto& problem : b.at("problems")) out += "  problem       " + problem.get<std::string>() + "\n";
+  }
+  if (r.contains("hex")) {
+    const auto& h = r.at("hex");
+    out += fmt::format("hex mesh        {} hexes, scaled Jacobian min {:.3f} mean {:.3f}, {} inverted, covers {:.2f}% of the "
+                       "part: {}\n",
+                       h.at("cells").get<std::size_t>(), h.at("min_scaled_jacobian").get<double>(),
+                       h.at("mean_scaled_jacobian").get<double>(), h.at("inverted").get<std::size_t>(),
+                       100 * h.at("volume_ratio").get<double>(), h.at("covering").get<bool>() ? "covering" : "NOT covering");
+    for (const auto& problem : h.at("problems")) out += "  problem       " + problem.get<std::string>() + "\n";
   }
   for (const auto& w : r.at("warnings")) out += "warning         " + w.get<std::string>() + "\n";
   return out;

@@ -365,6 +365,8 @@ nlohmann::json Session::report() const {
   }
   if (state_.blocks) {
     r["blocks"] = blocks_report(state_.blocks->blocks);
+    // Blocks exist only when every zone is a block corner: what check found is the blocks' coverage.
+    r["blocks"]["uncovered"] = state_.check ? r["validity"]["uncovered"] : nlohmann::json::array();
     r["timings_s"]["blocks"] = state_.blocks->seconds;
   }
   if (state_.hex) {
