@@ -487,7 +487,110 @@ SingularityGraph detect_singularities(const TetMesh& mesh, const FrameField& fie
     const int min_run = std::max(1, options.min_label_run);
     line.mixed_3_5 = tally.longest3 >= min_run && tally.longest5 >= min_run;
   }
+  merge_junction_links(mesh, graph, options);
   return graph;
+}
+
+std::size_t merge_junction_links(const TetMesh& mesh, SingularityGraph& graph, const SingularityOptions& options) {
+  if (options.junction_link_tets <= 0 || graph.points.empty()) return 0;
+  const std::size_t np = graph.points.size();
+  std::vector<std::uint32_t> parent(np);
+  for (std::uint32_t i = 0; i < np; ++i) parent[i] = i;
+  const auto find = [&](std::uint32_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  const auto unite = [&](std::uint32_t a, std::uint32_t b) {
+    a = find(a), b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  };
+  std::vector<char> link(graph.lines.size(), 0);
+  std::size_t links = 0;
+  for (std::uint32_t li = 0; li < graph.lines.size(); ++li) {
+    const SingularLine& line = graph.lines[li];
+    if (line.ends[0].kind != LineEnd::Kind::point || line.ends[1].kind != LineEnd::Kind::point) continue;
+    if (line.tets.empty() || line.tets.size() > static_cast<std::size_t>(options.junction_link_tets)) continue;
+    double edges = 0;
+    for (TetId t : line.tets)
+      for (const auto& lv : kLocalEdgeVertices) edges += norm(mesh.point(mesh.tet_vertex(t, lv[0])) - mesh.point(mesh.tet_vertex(t, lv[1])));
+    const double h = edges / (6.0 * static_cast<double>(line.tets.size()));
+    const std::uint32_t a = line.ends[0].point, b = line.ends[1].point;
+    if (norm(graph.points[a].position - graph.points[b].position) > options.junction_link_edges * h) continue;
+    link[li] = 1;
+    ++links;
+    unite(a, b);
+    // A link tet beside another point's tet joins that point too (face-adjacent point tets are one point).
+    for (TetId t : line.tets)
+      for (int f = 0; f < 4; ++f) {
+        const TetId nb = mesh.tet_neighbour(t, f);
+        if (nb.valid() && graph.tet_point[nb.index()] != kNone) unite(a, graph.tet_point[nb.index()]);
+      }
+  }
+  if (links == 0) return 0;
+
+  // New points: one per group, numbered by their lowest tet.
+  std::vector<std::vector<TetId>> group_tets(np);
+  std::vector<char> group_boundary(np, 0);
+  for (std::uint32_t i = 0; i < np; ++i) {
+    const std::uint32_t r = find(i);
+    group_tets[r].insert(group_tets[r].end(), graph.points[i].tets.begin(), graph.points[i].tets.end());
+    group_boundary[r] |= graph.points[i].boundary ? 1 : 0;
+  }
+  for (std::uint32_t li = 0; li < graph.lines.size(); ++li)
+    if (link[li]) {
+      const std::uint32_t r = find(graph.lines[li].ends[0].point);
+      group_tets[r].insert(group_tets[r].end(), graph.lines[li].tets.begin(), graph.lines[li].tets.end());
+    }
+  std::vector<std::uint32_t> roots;
+  for (std::uint32_t i = 0; i < np; ++i)
+    if (find(i) == i) {
+      std::sort(group_tets[i].begin(), group_tets[i].end());
+      roots.push_back(i);
+    }
+  std::sort(roots.begin(), roots.end(), [&](std::uint32_t a, std::uint32_t b) { return group_tets[a].front() < group_tets[b].front(); });
+  std::vector<std::uint32_t> new_index(np, kNone);
+  std::vector<SingularPoint> points;
+  for (std::uint32_t r : roots) {
+    new_index[r] = static_cast<std::uint32_t>(points.size());
+    SingularPoint p;
+    p.tets = std::move(group_tets[r]);
+    Vec3 sum{};
+    for (TetId t : p.tets) {
+      sum = sum + mesh.tet_centroid(t);
+      for (int f = 0; f < 4; ++f) p.boundary |= !mesh.tet_neighbour(t, f).valid();
+    }
+    p.boundary |= group_boundary[r] != 0;
+    p.position = (1.0 / static_cast<double>(p.tets.size())) * sum;
+    points.push_back(std::move(p));
+  }
+  for (std::uint32_t i = 0; i < np; ++i) new_index[i] = new_index[find(i)];
+
+  // New lines: the others, in order; their ends at points renumbered.
+  std::vector<SingularLine> lines;
+  for (std::uint32_t li = 0; li < graph.lines.size(); ++li) {
+    if (link[li]) {
+      for (TetId t : graph.lines[li].tets) graph.tet_line[t.index()] = kNone;
+      continue;
+    }
+    SingularLine line = std::move(graph.lines[li]);
+    for (LineEnd& end : line.ends)
+      if (end.kind == LineEnd::Kind::point) {
+        end.point = new_index[end.point];
+        end.position = points[end.point].position;
+      }
+    for (TetId t : line.tets) graph.tet_line[t.index()] = static_cast<std::uint32_t>(lines.size());
+    for (const LineEnd& end : line.ends)
+      if (end.kind == LineEnd::Kind::point) points[end.point].lines.push_back(static_cast<std::uint32_t>(lines.size()));
+    lines.push_back(std::move(line));
+  }
+  for (std::uint32_t pi = 0; pi < points.size(); ++pi)
+    for (TetId t : points[pi].tets) {
+      graph.tet_point[t.index()] = pi;
+      graph.tet_class[t.index()] = TetSingularity::point;
+    }
+  graph.points = std::move(points);
+  graph.lines = std::move(lines);
+  return links;
 }
 
 }  // namespace dualblock

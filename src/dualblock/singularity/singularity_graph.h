@@ -50,6 +50,14 @@ struct SingularityOptions {
   // A line is mixed_3_5 when both labels hold over at least this many consecutive (determined)
   // faces: a hook of one or two faces where a line meets a concave edge is not a 3-5 line.
   int min_label_run = 3;
+  // Junctions split by the mesh: where singular lines meet (a cube corner's three valence-3 lines),
+  // the point tets may come out as two clusters a tet or two apart, joined by a short "line" whose
+  // holonomy is the product of two quarter turns about different axes (120 degrees: valence 0, no
+  // frame axis along it). A line of at most junction_link_tets tets joining two points whose
+  // positions are within junction_link_edges mean edge lengths (of its tets) is such a link: its
+  // tets and the two points become one point. 0 disables.
+  int junction_link_tets = 2;
+  double junction_link_edges = 2.0;
 };
 
 enum class TetSingularity : std::uint8_t {
@@ -57,7 +65,8 @@ enum class TetSingularity : std::uint8_t {
   line,           // 2 singular faces, both interior: a line crosses it
   line_end,       // 2 singular faces, at least one on the boundary: a line ends on the boundary here
                   // (or, never for a consistent field, 1 singular face: an open end)
-  point,          // >= 3 singular faces (interior and boundary ones together): holds a singular point
+  point,          // >= 3 singular faces (interior and boundary ones together): holds a singular point;
+                  // or a tet of a junction link (2 singular faces) merged into its point
 };
 
 struct LineEnd {
@@ -86,7 +95,7 @@ struct SingularLine {
 };
 
 struct SingularPoint {
-  std::vector<TetId> tets;  // face-adjacent point tets merged into one point, sorted by id
+  std::vector<TetId> tets;  // face-adjacent point tets merged into one point (with junction links), sorted by id
   bool boundary = false;    // one of its tets has a boundary face
   Vec3 position{};          // mean of its tet centroids
   std::vector<std::uint32_t> lines;  // one entry per line end at this point
@@ -127,5 +136,12 @@ FaceHolonomy face_holonomy(const TetMesh& mesh, const FrameField& field, TetId t
 // their lowest tet. Cost: O(#E) closest-image matchings (plus projections on the few edges whose
 // frames differ by more than subdivide_angle_deg) and O(#T) cube-group products.
 SingularityGraph detect_singularities(const TetMesh& mesh, const FrameField& field, const SingularityOptions& options = {});
+
+// The last step of detect_singularities: merges the points joined by junction links (see
+// SingularityOptions::junction_link_tets) into one point holding the link's tets (classed `point`,
+// though they have two singular faces), together with any point face-adjacent to a link tet. Lines
+// and points are renumbered keeping their order (points by their lowest tet); ends and incidences
+// follow. Returns the number of links merged. Cost: O(#T + lines + points).
+std::size_t merge_junction_links(const TetMesh& mesh, SingularityGraph& graph, const SingularityOptions& options = {});
 
 }  // namespace dualblock

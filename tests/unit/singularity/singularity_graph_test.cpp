@@ -408,10 +408,12 @@ void check_graph_invariants(const TetMesh& mesh, const SingularityGraph& g) {
     }
     // Edge transitions are a discrete connection: a tet never has exactly one singular face.
     EXPECT_NE(count, 1) << "tet " << i;
-    const TetSingularity expected = count == 0   ? TetSingularity::regular
-                                    : count >= 3 ? TetSingularity::point
-                                    : boundary == 0 ? TetSingularity::line
-                                                    : TetSingularity::line_end;
+    TetSingularity expected = count == 0   ? TetSingularity::regular
+                              : count >= 3 ? TetSingularity::point
+                              : boundary == 0 ? TetSingularity::line
+                                              : TetSingularity::line_end;
+    // A junction link's tets (two singular faces) are merged into their point.
+    if (count == 2 && g.tet_class[i] == TetSingularity::point) expected = TetSingularity::point;
     EXPECT_EQ(g.tet_class[i], expected);
     const bool on_line = expected == TetSingularity::line || expected == TetSingularity::line_end;
     EXPECT_EQ(g.tet_line[i] != UINT32_MAX, on_line);
@@ -540,6 +542,126 @@ void expect_prism_line(const char* name, int valence) {
     EXPECT_TRUE(std::abs(end.position[2] - box[2]) < 1e-9 || std::abs(end.position[2] - box[5]) < 1e-9);
   }
   EXPECT_NE(line.ends[0].position[2], line.ends[1].position[2]);
+}
+
+// Three face-adjacent interior tets of a small grid: a - link - b, and one more tet c beside a.
+struct LinkedPoints {
+  TetMesh mesh = fixtures::make_mesh(fixtures::grid_cube(3));
+  TetId a, link, b, c;
+  SingularityGraph graph;
+  LinkedPoints() {
+    // An interior tet with two interior neighbours of its own, each with another interior one.
+    for (std::uint32_t t = 0; t < mesh.num_tets() && !b.valid(); ++t) {
+      std::vector<TetId> nbs;
+      for (int f = 0; f < 4; ++f)
+        if (mesh.tet_neighbour(TetId(t), f).valid()) nbs.push_back(mesh.tet_neighbour(TetId(t), f));
+      if (nbs.size() < 4) continue;
+      for (int f = 0; f < 4; ++f) {
+        const TetId n = mesh.tet_neighbour(nbs[0], f);
+        if (n.valid() && n != TetId(t) && n != nbs[1]) {
+          a = nbs[0], link = TetId(t), b = nbs[1], c = n;
+          break;
+        }
+      }
+    }
+    const std::size_t nt = mesh.num_tets();
+    graph.tet_class.assign(nt, TetSingularity::regular);
+    graph.singular_faces.assign(nt, 0);
+    graph.tet_line.assign(nt, UINT32_MAX);
+    graph.tet_point.assign(nt, UINT32_MAX);
+    graph.tet_class[a.index()] = graph.tet_class[b.index()] = TetSingularity::point;
+    graph.tet_class[link.index()] = graph.tet_class[c.index()] = TetSingularity::line;
+    graph.tet_point[a.index()] = a < b ? 0 : 1;
+    graph.tet_point[b.index()] = a < b ? 1 : 0;
+    for (TetId t : {a < b ? a : b, a < b ? b : a}) {
+      SingularPoint p;
+      p.tets = {t};
+      p.position = mesh.tet_centroid(t);
+      graph.points.push_back(p);
+    }
+    const std::uint32_t pa = graph.tet_point[a.index()], pb = graph.tet_point[b.index()];
+    SingularLine l0;  // the link, valence 0
+    l0.tets = {link};
+    l0.valence = 0;
+    l0.ends[0] = {LineEnd::Kind::point, pa, graph.points[pa].position};
+    l0.ends[1] = {LineEnd::Kind::point, pb, graph.points[pb].position};
+    SingularLine l1;  // a line leaving a (to an open end: only the ends matter here)
+    l1.tets = {c};
+    l1.valence = 3;
+    l1.ends[0] = {LineEnd::Kind::point, pa, graph.points[pa].position};
+    l1.ends[1] = {LineEnd::Kind::boundary, UINT32_MAX, mesh.tet_centroid(c)};
+    graph.lines = {l0, l1};
+    graph.tet_line[link.index()] = 0;
+    graph.tet_line[c.index()] = 1;
+    graph.points[pa].lines = {0, 1};
+    graph.points[pb].lines = {0};
+  }
+};
+
+// Two singular points a tet apart joined by a one-tet line are one junction: one point holding the
+// three tets, the link gone, the other line now ending at the merged point.
+TEST(SingularityGraph, JunctionLinkMergesTheTwoPoints) {
+  LinkedPoints f;
+  ASSERT_TRUE(f.b.valid());
+  EXPECT_EQ(merge_junction_links(f.mesh, f.graph), 1u);
+  ASSERT_EQ(f.graph.points.size(), 1u);
+  ASSERT_EQ(f.graph.lines.size(), 1u);
+  std::vector<TetId> tets = {f.a, f.link, f.b};
+  std::sort(tets.begin(), tets.end());
+  EXPECT_EQ(f.graph.points[0].tets, tets);
+  EXPECT_EQ(f.graph.points[0].lines, std::vector<std::uint32_t>{0});
+  EXPECT_EQ(f.graph.lines[0].valence, 3);
+  EXPECT_EQ(f.graph.lines[0].ends[0].kind, LineEnd::Kind::point);
+  EXPECT_EQ(f.graph.lines[0].ends[0].point, 0u);
+  Vec3 mean{};
+  for (TetId t : tets) mean = mean + (1.0 / 3) * f.mesh.tet_centroid(t);
+  EXPECT_LT(norm(f.graph.points[0].position - mean), 1e-12);
+  EXPECT_LT(norm(f.graph.lines[0].ends[0].position - mean), 1e-12);
+  for (TetId t : tets) {
+    EXPECT_EQ(f.graph.tet_class[t.index()], TetSingularity::point);
+    EXPECT_EQ(f.graph.tet_point[t.index()], 0u);
+    EXPECT_EQ(f.graph.tet_line[t.index()], UINT32_MAX);
+  }
+  EXPECT_EQ(f.graph.tet_line[f.c.index()], 0u);
+}
+
+// Points farther apart than junction_link_edges edges, or a link longer than junction_link_tets, stay.
+TEST(SingularityGraph, DistantPointsAreNotMerged) {
+  LinkedPoints far;
+  const std::uint32_t pb = far.graph.tet_point[far.b.index()];
+  far.graph.points[pb].position = far.graph.points[pb].position + Vec3{1.0, 0, 0};  // 3 cells of 1/3
+  EXPECT_EQ(merge_junction_links(far.mesh, far.graph), 0u);
+  EXPECT_EQ(far.graph.points.size(), 2u);
+  EXPECT_EQ(far.graph.lines.size(), 2u);
+  LinkedPoints off;
+  SingularityOptions options;
+  options.junction_link_tets = 0;
+  EXPECT_EQ(merge_junction_links(off.mesh, off.graph, options), 0u);
+  EXPECT_EQ(off.graph.points.size(), 2u);
+}
+
+// The rounded cube's field has a junction of three valence-3 lines at each of its 8 corners; at 20k
+// tets one corner's point tets came out as two points joined by a one-tet valence-0 line.
+TEST(SingularityGraph, RoundedCubeHasEightThreeLineJunctions) {
+  const std::filesystem::path path = DUALBLOCK_SHARED_DIR "/models/hexme/s12o_cube_rounded_1.stp";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "missing " << path;
+  LoadOptions options;
+  options.target_tets = 20000;
+  auto model = load_model(path, options);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  auto generated = generate_frame_field(model->mesh, model->geometry);
+  ASSERT_TRUE(generated.ok()) << generated.error().message;
+  const SingularityGraph g = detect_singularities(model->mesh, generated->field);
+  check_graph_invariants(model->mesh, g);
+  EXPECT_EQ(g.points.size(), 8u);
+  EXPECT_EQ(g.lines.size(), 12u);
+  for (const SingularPoint& p : g.points) EXPECT_EQ(p.lines.size(), 3u);
+  for (const SingularLine& l : g.lines) EXPECT_EQ(l.valence, 3);
+  SingularityOptions unmerged;
+  unmerged.junction_link_tets = 0;
+  const SingularityGraph raw = detect_singularities(model->mesh, generated->field, unmerged);
+  EXPECT_EQ(raw.points.size(), 9u);
+  EXPECT_EQ(raw.lines.size(), 13u);
 }
 
 TEST(SingularityGraph, GeneratedTriangularPrismHasOneValence3Line) { expect_prism_line("s02o_prism.geo", 3); }
