@@ -156,6 +156,13 @@ nlohmann::json frame_report(const FrameStage& stage) {
                 {"alignment_deg_mean", stage.metrics.alignment_deg_mean},
                 {"iterations", stage.metrics.iterations},
                 {"max_file_deviation_deg", stage.max_file_deviation_deg}};
+  // The sheets a second `frame` traced again from their picks: which now stop.
+  json retraced = json::array();
+  const auto status = [](SheetStatus s) { return s == SheetStatus::closed ? "closed" : "stopped"; };
+  for (const RetracedSheet& s : stage.retraced)
+    retraced.push_back({{"id", s.id}, {"status", status(s.status)}, {"was", status(s.was)}, {"tets", s.tets},
+                        {"tets_before", s.tets_before}});
+  r["frame"]["retraced"] = retraced;
   const SingularityGraph& g = stage.singularities;
   json lines = json::array();
   for (const SingularLine& line : g.lines) {
@@ -204,7 +211,16 @@ nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets) {
     // Where the sheet went: a sheet picked in one region may follow the field far from it.
     const Vec3& a = s.sheet->start_point;
     const Vec3& n = s.sheet->start_normal;
-    list.back()["start"] = {{"at", {a[0], a[1], a[2]}}, {"normal", {n[0], n[1], n[2]}}};
+    const Vec3& d = s.sheet->start_direction;
+    // axis: the frame axis taken (the plane's normal for a plane sheet); angle_deg: its angle to the
+    // requested direction, next_angle_deg: that of the next closest axis (close to angle_deg: ambiguous).
+    list.back()["start"] = {{"at", {a[0], a[1], a[2]}},
+                            {"normal", {n[0], n[1], n[2]}},
+                            {"axis", {n[0], n[1], n[2]}},
+                            {"dir", {d[0], d[1], d[2]}},
+                            {"angle_deg", s.sheet->start_angle_deg},
+                            {"next_angle_deg", s.sheet->start_next_angle_deg}};
+    list.back()["warnings"] = s.sheet->warnings;
     if (!s.sheet->cuts.empty()) {
       Vec3 lo = s.sheet->cuts.front().point, hi = lo;
       for (const EdgeCut& c : s.sheet->cuts)

@@ -120,9 +120,9 @@ Status Session::frame(const nlohmann::json& command) {
     stage->metrics = result->metrics;
   }
   stage->singularities = detect_singularities(state_.model->mesh, stage->field);
+  state_.frames = stage;
+  if (auto ok = retrace_sheets(*stage); !ok) return ok;
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  state_.frames = std::move(stage);
-  state_.sheets.clear();
   state_.check.reset();
   state_.blocks.reset();
   state_.hex.reset();
@@ -133,6 +133,37 @@ namespace {
 Vec3 vec3_of(const nlohmann::json& v) { return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()}; }
 std::string point_text(const Vec3& p) { return fmt::format("({:.6g}, {:.6g}, {:.6g})", p[0], p[1], p[2]); }
 }  // namespace
+
+// The sheets belong to the picks, not to the field: a new field traces each again from its command,
+// keeping its id. One that cannot be traced at all fails the frame command (nothing changes); one
+// that now stops is kept, reported in frame.retraced and told through the callbacks.
+Status Session::retrace_sheets(FrameStage& stage) {
+  stage.retraced.clear();
+  std::vector<SessionSheet> traced;
+  std::vector<std::string> warnings;
+  for (std::size_t i = 0; i < state_.sheets.size(); ++i) {
+    const SessionSheet& old = state_.sheets[i];
+    options_.callbacks.report_progress("frame: sheets", static_cast<double>(i) / static_cast<double>(state_.sheets.size()));
+    auto sheet = trace(old.command);
+    if (!sheet)
+      return Error{sheet.error().kind,
+                   fmt::format("'frame': sheet {} cannot be traced on the new field, so the field is not taken "
+                               "(nothing changed): {}; remove the sheet first ('remove_sheet', id {}) to take the field",
+                               old.id, sheet.error().message, old.id)};
+    RetracedSheet r{old.id, old.sheet->status, sheet->status, old.sheet->tets().size(), sheet->tets().size()};
+    if (r.status == SheetStatus::stopped && r.was == SheetStatus::closed)
+      warnings.push_back(fmt::format("'frame': sheet {} ({}) now stops on the new field ({} tets, {} before): {}", old.id,
+                                     old.command.value("cmd", std::string("sheet")), r.tets, r.tets_before,
+                                     sheet->stops.empty() ? std::string("?") : sheet->stops.front().message));
+    for (const std::string& w : sheet->warnings) warnings.push_back(fmt::format("sheet {}: {}", old.id, w));
+    stage.retraced.push_back(r);
+    traced.push_back({old.id, old.command, std::make_shared<const DualSheet>(std::move(*sheet))});
+  }
+  if (!state_.sheets.empty()) options_.callbacks.report_progress("frame: sheets", 1);
+  state_.sheets = std::move(traced);
+  for (const std::string& w : warnings) options_.callbacks.message(LogLevel::warning, w);
+  return Ok{};
+}
 
 const TetLocator& Session::locator() {
   if (searches_model_ != state_.model.get()) {
@@ -209,15 +240,17 @@ Status Session::add_sheet(const nlohmann::json& command) {
   // The sheet just previewed for this command on this field: tracing is deterministic, so it is the
   // sheet a new trace would give.
   if (preview_ && preview_->command == command && preview_->frames == state_.frames && state_.frames) {
-    state_.sheets.push_back({state_.next_sheet_id++, preview_->sheet});
+    state_.sheets.push_back({state_.next_sheet_id++, command, preview_->sheet});
     preview_.reset();
   } else {
     options_.callbacks.report_progress(cmd, -1);
     auto sheet = trace(command);
     if (!sheet) return sheet.error();
-    state_.sheets.push_back({state_.next_sheet_id++, std::make_shared<const DualSheet>(std::move(*sheet))});
+    state_.sheets.push_back({state_.next_sheet_id++, command, std::make_shared<const DualSheet>(std::move(*sheet))});
     options_.callbacks.report_progress(cmd, 1);
   }
+  for (const std::string& w : state_.sheets.back().sheet->warnings)
+    options_.callbacks.message(LogLevel::warning, fmt::format("sheet {}: {}", state_.sheets.back().id, w));
   state_.check.reset();
   state_.blocks.reset();
   state_.hex.reset();
@@ -314,6 +347,14 @@ Status Session::run_hex(const nlohmann::json& command) {
 Status Session::run_export(const nlohmann::json& command, const std::filesystem::path& base_dir) const {
   std::filesystem::path path = command.at("path").get<std::string>();
   if (path.is_relative()) path = base_dir / path;
+  // Folders are the user's to make (`run --out` makes the one it names): say which one is missing.
+  if (const std::filesystem::path folder = path.parent_path(); !folder.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(folder, ec))
+      return input_error(fmt::format("'export' {}: the folder {} does not exist (create it, or export into the "
+                                     "`run --out` folder, which is created first)",
+                                     path.string(), folder.string()));
+  }
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   // Legacy VTK: what the dual and block stages hold (zones, blocks, sheets).
@@ -373,6 +414,7 @@ JournalRunResult run_journal(Session& session, const std::filesystem::path& jour
   auto text = read_text_file(journal);
   if (!text) {
     result.status = text.error();
+    result.failed_message = text.error().message;
     return result;
   }
   const std::filesystem::path base = journal.parent_path().empty() ? std::filesystem::path(".") : journal.parent_path();
@@ -389,6 +431,8 @@ JournalRunResult run_journal(Session& session, const std::filesystem::path& jour
     else continue;
     if (!ok) {
       result.failed_line = number;
+      if (command && *command) result.failed_command = **command;
+      result.failed_message = ok.error().message;
       Error error = ok.error();
       error.message = fmt::format("{}:{}: {}", journal.string(), number, error.message);
       result.status = error;

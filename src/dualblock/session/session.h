@@ -24,18 +24,28 @@
 
 namespace dualblock {
 
+// A sheet of the previous field traced again, from its command, on a new one (a second `frame`).
+struct RetracedSheet {
+  std::uint32_t id = 0;
+  SheetStatus was = SheetStatus::closed, status = SheetStatus::closed;
+  std::size_t tets_before = 0, tets = 0;
+};
+
 // A frame field with its metrics and its singularity graph.
 struct FrameStage {
   FrameField field;
   FrameFieldMetrics metrics;
   SingularityGraph singularities;
   double max_file_deviation_deg = 0;  // source "file": largest re-orthonormalisation correction
-  double seconds = 0;                 // frame field + singularity detection
+  double seconds = 0;                 // frame field + singularity detection (+ re-tracing the sheets)
+  std::vector<RetracedSheet> retraced;  // the sheets there were, in id order, traced on this field
 };
 
-// An accepted sheet: its id (never reused in a session) and the traced sheet.
+// An accepted sheet: its id (never reused in a session), the command that traced it (its pick: a
+// new frame field traces it again from there) and the traced sheet.
 struct SessionSheet {
   std::uint32_t id = 0;
+  nlohmann::json command;
   std::shared_ptr<const DualSheet> sheet;
 };
 
@@ -74,7 +84,7 @@ struct SessionOptions {
 struct SessionState {
   std::shared_ptr<const Model> model;
   std::shared_ptr<const FrameStage> frames;  // downstream of model: reset when it changes
-  std::vector<SessionSheet> sheets;          // downstream of frames
+  std::vector<SessionSheet> sheets;          // downstream of frames (a new field re-traces them)
   std::uint32_t next_sheet_id = 1;
   std::shared_ptr<const CheckStage> check;   // downstream of sheets
   std::shared_ptr<const BlockStage> blocks;  // downstream of check
@@ -115,6 +125,7 @@ class Session {
  private:
   Status load(const nlohmann::json& command, const std::filesystem::path& base_dir);
   Status frame(const nlohmann::json& command);
+  Status retrace_sheets(FrameStage& stage);  // on state_.frames == &stage
   Status add_sheet(const nlohmann::json& command);  // sheet, boundary_sheet or plane_sheet
   Status remove_sheet(const nlohmann::json& command);
   Status run_check(const nlohmann::json& command);
@@ -148,7 +159,9 @@ class Session {
 struct JournalRunResult {
   Status status = Ok{};
   std::size_t commands_run = 0;
-  std::size_t failed_line = 0;  // 0 when all ran
+  std::size_t failed_line = 0;  // 0 when all ran (or the journal could not be read)
+  nlohmann::json failed_command;  // the failing line's command; null when it did not parse
+  std::string failed_message;     // the error without its "FILE:LINE: " prefix
 };
 
 // Runs every command of the journal file in order, stopping at the first failure

@@ -44,6 +44,9 @@ struct SheetOptions {
   // A value <= -1 disables the filter.
   double geometric_filter = 0.2;
   double line_crossing_angle_deg = 45.0;  // cross a singular line when normal and line are within this
+  // A field sheet's requested direction whose two closest frame axes (at the pick) are within this
+  // many degrees of it alike is ambiguous: the sheet takes the closer one and warns.
+  double ambiguous_axis_deg = 10.0;
   std::size_t max_waves = 100000;    // bound on the breadth-first loop
   // A front reaching a tet whose vertex sides were set by an older part of the sheet (see
   // topological_filter) with a normal more than this apart starts a new piece there.
@@ -118,6 +121,10 @@ struct DualSheet {
   TetId start_tet;
   Vec3 start_point{};                  // the first cut plane goes through it (the start tet's centre by default)
   Vec3 start_normal{};                 // the frame axis closest to the requested direction there
+  Vec3 start_direction{};              // the requested direction (unit): `dir`, the surface or plane normal
+  double start_angle_deg = 0;          // between start_direction and the axis taken (0 for plane sheets)
+  double start_next_angle_deg = 90;    // between start_direction and the next closest frame axis
+  std::vector<std::string> warnings;   // advice that leaves the sheet as traced (a direction between two axes)
   std::size_t waves = 0;               // breadth-first waves run
   std::size_t layers = 1;              // parts of the sheet (1 + sheet self-crossings)
   std::size_t filtered_cuts = 0;       // cuts the geometric filter kept from propagating
@@ -164,7 +171,8 @@ class TetLocator {
 };
 
 // Algorithms 1 and 2 of the paper from tet `start` with requested normal direction `direction`
-// (the sheet normal is the frame axis closest to it, interpolated at the tet centre).
+// (the sheet normal is the frame axis closest to it, interpolated at the tet centre; when the next
+// closest axis is within ambiguous_axis_deg as close, `warnings` says so with both angles).
 // - Waves: breadth-first over the tets around newly cut edges, each wave in ascending tet id order
 //   (sequential: the result does not depend on the thread count).
 // - The sheet is the border between the vertices it puts on its positive side (where its normal
@@ -192,7 +200,8 @@ Expected<DualSheet> trace_sheet(const TetMesh& mesh, const FrameField& field, co
 // Plane sheet: the level set {dot(x - point, normal) = 0}, not the field: a geometric cut through
 // the connected piece of the plane that contains `point` (the front crosses exactly the tets the plane
 // separates, from the one holding the point), ending on the boundary. For the places no field sheet
-// reaches: a wall across a wedge whose field runs along its faces. Pieces take the plane's normal; cuts
+// reaches: a wall across a wedge whose field runs along its faces. Pieces and cuts carry the plane's
+// normal throughout (so a singular line is crossed or not by its angle to the plane's normal); cuts
 // are exact (up to the vertex side rule: a vertex on the plane counts on its positive side). Singular
 // tets are handled as in trace_sheet; a pick in one starts from the nearest regular tet the plane
 // crosses (the plane is the same). Errors: a point not finite or outside the mesh; a zero normal.

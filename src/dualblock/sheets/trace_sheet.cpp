@@ -164,6 +164,30 @@ class Engine {
   DualSheet run(const StartSpec& start);
 
  private:
+  // Angles of the requested direction to the frame's axes at the pick; a warning when the two
+  // closest are nearly as close (a field sheet could follow either).
+  void measure_start_axes(const Quat& frame, const Vec3& dir, SheetKind kind) {
+    start_direction_ = dir;
+    if (fixed_normal_) {
+      start_angle_ = 0, start_next_angle_ = 90;
+      return;
+    }
+    const Eigen::Matrix3d m = frame.toRotationMatrix();
+    std::array<std::pair<double, Vec3>, 3> axes;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 a{m(0, k), m(1, k), m(2, k)};
+      const double c = dot(a, dir);
+      axes[k] = {std::acos(std::clamp(std::abs(c), 0.0, 1.0)) * 180.0 / std::numbers::pi, c < 0 ? -1.0 * a : a};
+    }
+    std::sort(axes.begin(), axes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    start_angle_ = axes[0].first, start_next_angle_ = axes[1].first;
+    if (kind == SheetKind::field && axes[1].first - axes[0].first < opt_.ambiguous_axis_deg)
+      warnings_.push_back(fmt::format(
+          "the direction {} lies between two frame axes at the pick: {:.1f} deg from the axis taken {} and {:.1f} "
+          "deg from the next one {}; the sheet follows the first: give a direction closer to the axis meant",
+          fmt_point(dir), axes[0].first, fmt_point(axes[0].second), axes[1].first, fmt_point(axes[1].second)));
+  }
+
   // ---- lookups
   const Side* side(VertexId v, std::uint32_t layer) const {
     for (std::uint32_t i = vertex_head_[v.index()]; i != kNone; i = sides_[i].next)
@@ -279,6 +303,10 @@ class Engine {
   std::size_t traces_ = 0, steps_ = 0, fallbacks_ = 0;
   std::size_t waves_ = 0;
   Vec3 start_normal_{};
+  bool fixed_normal_ = false;  // plane sheets: every cut and piece carries the plane's normal
+  Vec3 start_direction_{};
+  double start_angle_ = 0, start_next_angle_ = 90;
+  std::vector<std::string> warnings_;
 };
 
 void Engine::queue_from(std::uint32_t cut, TetId except) {
@@ -298,8 +326,11 @@ void Engine::cut_first_tet(const StartSpec& start) {
   std::array<double, 4> w{0.25, 0.25, 0.25, 0.25};
   if (!start.at_centre) w = interpolation_weights(mesh_, start.tet, start.point);
   const Quat fc = interpolate_frames(q, w);
-  const Vec3 n0 = closest_axis(fc, normalized(start.direction));
+  const Vec3 dir = normalized(start.direction);
+  // A plane sheet's normal is the plane's everywhere: the singular-line test reads it, not the field.
+  const Vec3 n0 = fixed_normal_ ? dir : closest_axis(fc, dir);
   start_normal_ = n0;
+  measure_start_axes(fc, dir, start.kind);
   // Signed distances to the plane through the start point; a vertex on it goes to zero_side_.
   std::array<double, 4> d;
   double len = 0;
@@ -343,7 +374,7 @@ void Engine::cut_first_tet(const StartSpec& start) {
     const auto ev = mesh_.edge_vertices(edge);
     const Quat qe = interpolate_frames(field_.rotations[ev[0].index()], field_.rotations[ev[1].index()],
                                        std::clamp(t_low, 0.0, 1.0));
-    const std::uint32_t c = add_cut(edge, 0, t_low, closest_axis(qe, n0), 0, kNone);
+    const std::uint32_t c = add_cut(edge, 0, t_low, fixed_normal_ ? n0 : closest_axis(qe, n0), 0, kNone);
     piece.cuts[piece.num_cuts++] = c;
   }
   for (int i = 0; i < 4; ++i) piece.signs |= static_cast<std::uint8_t>((sg[i] > 0) << i);
@@ -388,12 +419,16 @@ void Engine::process(const Candidate& cand, std::uint32_t wave) {
       plane_mode = true;  // the frame is not interpolable here: carry the normal across unchanged
     } else {
       const double angle = std::acos(std::clamp(c, 0.0, 1.0)) * 180.0 / std::numbers::pi;
+      const char* advice = fixed_normal_
+                               ? "the plane runs along the line; move the plane beside the line, or turn its normal "
+                                 "towards the line (a sheet crosses a line it is normal to)"
+                               : "the sheet runs along the line; move the pick so it passes beside the line, or take "
+                                 "the axis along the line (a sheet crosses a line it is normal to)";
       add_stop(SheetStop::Reason::singular_line, t, l,
-               fmt::format("front stopped at singular line {} (tet {} {}): sheet normal {:.1f} deg from the line, "
-                           "more than {:.1f}: the sheet runs along the line; move the pick so it passes beside the "
-                           "line, or take the axis along the line (a sheet crosses a line it is normal to)",
-                           l == kNone ? -1 : static_cast<long>(l), t.value, fmt_point(mesh_.tet_centroid(t)), angle,
-                           opt_.line_crossing_angle_deg));
+               fmt::format("front stopped at singular line {} (tet {} {}): {} normal {:.1f} deg from the line, "
+                           "more than {:.1f}: {}",
+                           l == kNone ? -1 : static_cast<long>(l), t.value, fmt_point(mesh_.tet_centroid(t)),
+                           fixed_normal_ ? "plane" : "sheet", angle, opt_.line_crossing_angle_deg, advice));
       return;
     }
   }
@@ -520,7 +555,7 @@ void Engine::cut_tet(TetId t, std::uint32_t layer, std::uint32_t src, bool plane
     for (int e = 0; e < 6; ++e) {
       const int i = kLocalEdgeVertices[e][0], j = kLocalEdgeVertices[e][1];
       if (sg[i] == sg[j] || ec[e] != kNone) continue;
-      const Vec3 normal = plane_mode ? n_src
+      const Vec3 normal = plane_mode || fixed_normal_ ? n_src
                                      : closest_axis(interpolate_frames(field_.rotations[v[i].index()],
                                                                        field_.rotations[v[j].index()], 0.5),
                                                     n_src);
@@ -668,6 +703,7 @@ void Engine::check_closure() {
 }
 
 DualSheet Engine::run(const StartSpec& start) {
+  fixed_normal_ = start.kind == SheetKind::plane;
   cut_first_tet(start);
   std::uint32_t wave = 1;
   std::vector<Candidate> current;
@@ -706,6 +742,10 @@ DualSheet Engine::output(const StartSpec& start) {
   sheet.start_tet = start.tet;
   sheet.start_point = start.point;
   sheet.start_normal = start_normal_;
+  sheet.start_direction = start_direction_;
+  sheet.start_angle_deg = start_angle_;
+  sheet.start_next_angle_deg = start_next_angle_;
+  sheet.warnings = std::move(warnings_);
   sheet.waves = waves_;
   sheet.layers = num_layers_;
   sheet.filtered_cuts = filtered_;

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include "dualblock/io/load_model.h"
 #include "dualblock/io/vtk_writer.h"
 #include "dualblock/session/session.h"
@@ -96,6 +98,93 @@ TEST(FrameCommand, ExportedFieldReadsBackTheSame) {
   EXPECT_EQ(a.at("singularity").at("lines"), b.at("singularity").at("lines"));
   EXPECT_NEAR(a.at("frame").at("energy").get<double>(), b.at("frame").at("energy").get<double>(),
               1e-9 * a.at("frame").at("energy").get<double>());
+}
+
+}  // namespace
+
+namespace {
+
+// A second `frame` traces the sheets again from their commands on the new field, keeping their ids;
+// a sheet that now stops is reported (frame.retraced, a warning); one that cannot be traced fails
+// the command, which then changes nothing.
+TEST(FrameCommand, ANewFieldRetracesTheSheets) {
+  std::vector<std::string> warnings;
+  SessionOptions options;
+  options.callbacks.log = [&](LogLevel level, const std::string& text) {
+    if (level == LogLevel::warning) warnings.push_back(text);
+  };
+  Session session(options);
+  const auto cylinder = shared_model("hexme/s15o_cylinder.stp").string();
+  ASSERT_TRUE(session.execute(json{{"cmd", "load"}, {"path", cylinder}, {"tets", 5000}}, ".").ok());
+  ASSERT_TRUE(session.execute(json{{"cmd", "frame"}, {"tau", 1}}, ".").ok());
+  // A point on a singular line of this field (tau 1: the lines lie at radius ~7.4, at tau 16 ~4.7).
+  const SingularityGraph& lines_tau1 = session.frames()->singularities;
+  ASSERT_FALSE(lines_tau1.lines.empty());
+  const auto& chain = lines_tau1.lines[0].tets;
+  const Vec3 on_line = session.model()->mesh.tet_centroid(chain[chain.size() / 2]);
+  const json across = {{"cmd", "sheet"}, {"at", {0.1, 1, 15}}, {"dir", {0, 1, 0}}};
+  ASSERT_TRUE(session.execute(across, ".").ok());
+  ASSERT_TRUE(session.execute(json{{"cmd", "boundary_sheet"}, {"at", {10, 0, 15}}}, ".").ok());
+  ASSERT_TRUE(session.execute(json{{"cmd", "remove_sheet"}, {"id", 2}}, ".").ok());
+  ASSERT_TRUE(session.execute(json{{"cmd", "sheet"}, {"at", {0.1, 0.1, 15}}, {"dir", {0, 0, 1}}}, ".").ok());
+  ASSERT_EQ(session.sheets().size(), 2u);
+  EXPECT_EQ(session.sheets()[0].sheet->status, SheetStatus::closed);
+  const std::size_t tets_before = session.sheets()[0].sheet->tets().size();
+  ASSERT_TRUE(session.execute(json{{"cmd", "check"}}, ".").ok());
+  warnings.clear();
+
+  ASSERT_TRUE(session.execute(json{{"cmd", "frame"}, {"tau", 16}}, ".").ok());
+  ASSERT_EQ(session.sheets().size(), 2u);  // not dropped
+  EXPECT_EQ(session.sheets()[0].id, 1u);
+  EXPECT_EQ(session.sheets()[1].id, 3u);
+  EXPECT_EQ(session.sheets()[0].command, across);
+  EXPECT_EQ(session.sheets()[0].sheet->status, SheetStatus::stopped);  // this field's lines lie across it
+  EXPECT_EQ(session.sheets()[1].sheet->status, SheetStatus::closed);
+  EXPECT_EQ(session.check(), nullptr);
+  const json r = session.report();
+  const json& retraced = r.at("frame").at("retraced");
+  ASSERT_EQ(retraced.size(), 2u);
+  EXPECT_EQ(retraced[0].at("id"), 1);
+  EXPECT_EQ(retraced[0].at("was"), "closed");
+  EXPECT_EQ(retraced[0].at("status"), "stopped");
+  EXPECT_EQ(retraced[0].at("tets_before"), tets_before);
+  EXPECT_EQ(retraced[0].at("tets"), session.sheets()[0].sheet->tets().size());
+  EXPECT_EQ(retraced[1].at("status"), "closed");
+  ASSERT_EQ(r.at("sheets").size(), 2u);
+  ASSERT_FALSE(warnings.empty());
+  EXPECT_NE(warnings[0].find("sheet 1"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("now stops"), std::string::npos) << warnings[0];
+  // The next id is still 4.
+  ASSERT_TRUE(session.execute(json{{"cmd", "sheet"}, {"at", {0.1, 0.1, 10}}, {"dir", {0, 0, 1}}}, ".").ok());
+  EXPECT_EQ(session.sheets().back().id, 4u);
+  ASSERT_TRUE(session.execute(json{{"cmd", "remove_sheet"}, {"id", 4}}, ".").ok());
+
+  // Undo goes back to the first field and its own sheets; redo to the new ones.
+  const FrameStage* tau16 = session.frames();
+  const DualSheet* stopped = session.sheets()[0].sheet.get();
+  ASSERT_TRUE(session.execute(json{{"cmd", "undo"}}, ".").ok());
+  ASSERT_TRUE(session.execute(json{{"cmd", "undo"}}, ".").ok());
+  ASSERT_TRUE(session.execute(json{{"cmd", "undo"}}, ".").ok());
+  EXPECT_NE(session.frames(), tau16);
+  EXPECT_EQ(session.sheets()[0].sheet->status, SheetStatus::closed);
+  EXPECT_NE(session.check(), nullptr);
+  ASSERT_TRUE(session.execute(json{{"cmd", "redo"}}, ".").ok());
+  EXPECT_EQ(session.frames(), tau16);
+  EXPECT_EQ(session.sheets()[0].sheet.get(), stopped);
+
+  // A sheet picked on what is a singular line of the tau-1 field cannot be traced there.
+  const json on_line_sheet = {{"cmd", "sheet"}, {"at", {on_line[0], on_line[1], on_line[2]}}, {"dir", {0, 0, 1}}};
+  ASSERT_TRUE(session.execute(on_line_sheet, ".").ok());
+  const std::uint32_t picked = session.sheets().back().id;
+  const std::size_t journal = session.journal().size();
+  auto refused = session.execute(json{{"cmd", "frame"}, {"tau", 1}}, ".");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find(fmt::format("sheet {} cannot be traced on the new field", picked)), std::string::npos)
+      << refused.error().message;
+  EXPECT_NE(refused.error().message.find("nothing changed"), std::string::npos) << refused.error().message;
+  EXPECT_EQ(session.frames(), tau16);  // nothing changed
+  EXPECT_EQ(session.sheets().size(), 3u);
+  EXPECT_EQ(session.journal().size(), journal);
 }
 
 }  // namespace
