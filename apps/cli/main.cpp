@@ -220,11 +220,25 @@ int write_report(const fs::path& out_dir, const nlohmann::json& report) {
 }
 
 int run_journal_command(const std::string& journal, const std::string& out_dir, const CommonOptions& common) {
+  // The folder the user named exists before the journal runs: its exports may write into it.
+  // Only that folder: an export into a folder nobody created is the export's error.
+  if (!out_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(out_dir, ec);
+    if (ec || !fs::is_directory(out_dir))
+      return report_error(input_error(fmt::format("--out {}: cannot create the folder: {}", out_dir,
+                                                  ec ? ec.message() : std::string("a file of that name exists"))));
+  }
   SessionOptions options;
   options.callbacks = make_callbacks(common.quiet);
   Session session(options);
   const JournalRunResult result = run_journal(session, journal);
-  const nlohmann::json report = session.report();
+  nlohmann::json report = session.report();
+  // A script reading the report learns what failed from the report itself, not only from stderr.
+  if (!result.status)
+    report["error"] = {{"line", result.failed_line > 0 ? nlohmann::json(result.failed_line) : nlohmann::json()},
+                       {"command", result.failed_command},
+                       {"message", result.failed_message}};
   // What ran before a failure is kept: its report and sheets are still written.
   if (!out_dir.empty()) {
     if (int rc = write_report(out_dir, report); rc != kExitOk) return rc;

@@ -370,6 +370,7 @@ function showValidity(validity) {
 
 // ---------- sheets ----------
 const sheetMeshes = new Map();  // id -> { group, colour, visible }
+const hiddenSheets = {};  // id -> true: hidden by the user (kept when the sheet is traced again)
 const sheetColour = (id) => new THREE.Color().setHSL(((id * 0.381966) % 1 + 0.08) % 1, 0.65, 0.55);
 function sheetObject(buffer, colour, opacity) {
   const g = new THREE.BufferGeometry();
@@ -391,7 +392,9 @@ async function syncSheets(list) {
     const colour = sheetColour(s.id);
     const group = sheetObject(b, colour, 0.85);
     layers.sheets.add(group);
-    sheetMeshes.set(s.id, { group, colour, visible: true });
+    const visible = !hiddenSheets[s.id];
+    group.visible = visible;
+    sheetMeshes.set(s.id, { group, colour, visible });
   }
   const ul = $('sheet-list');
   ul.innerHTML = '';
@@ -401,11 +404,13 @@ async function syncSheets(list) {
     li.dataset.id = s.id;
     li.innerHTML = `<span class="swatch" style="background:#${entry.colour.getHexString()}"></span>
       <input type="checkbox" ${entry.visible ? 'checked' : ''} title="visible">
-      <span class="name">#${s.id} ${s.kind}, ${s.tets} tets${s.status === 'stopped' ? ' <b class="bad">stopped</b>' : ''}</span>
+      <span class="name">#${s.id} ${s.kind}, ${s.tets} tets${s.status === 'stopped' ? ' <b class="bad">stopped</b>' : ''}${s.warnings?.length ? ' <b class="bad">⚠</b>' : ''}</span>
       <button title="Remove the sheet">✕</button>`;
-    if (s.stops?.length) li.title = s.stops.map((x) => x.message).join('\n');
+    const notes = [...(s.stops ?? []).map((x) => x.message), ...(s.warnings ?? [])];
+    if (notes.length) li.title = notes.join('\n');
     li.querySelector('input').addEventListener('change', (e) => {
       entry.visible = e.target.checked;
+      hiddenSheets[s.id] = !entry.visible;
       entry.group.visible = entry.visible;
       requestRender();
     });
@@ -749,6 +754,16 @@ async function applyState(s) {
   if (framesKey !== loadedKeys.frames) {
     loadedKeys.frames = framesKey;
     if (framesKey) await loadSingularities(); else disposeGroup(layers.singularities);
+    // A new field (or undo across one) re-traces the sheets under the same ids: their surfaces are
+    // new, their visibility stays.
+    for (const [id, entry] of sheetMeshes) {
+      disposeGroup(entry.group);
+      layers.sheets.remove(entry.group);
+      hiddenSheets[id] = !entry.visible;
+    }
+    sheetMeshes.clear();
+    const now = (r.frame?.retraced ?? []).filter((x) => x.status === 'stopped' && x.was === 'closed');
+    if (now.length) showMessage(`the new field stops sheet${now.length > 1 ? 's' : ''} ${now.map((x) => x.id).join(', ')} (traced again from their picks): see the sheet list`);
   }
   await syncSheets(s.frames ? r.sheets ?? [] : []);
   const zonesKey = s.check ? keyOf([framesKey, r.sheets?.map((x) => x.id), r.validity]) : null;

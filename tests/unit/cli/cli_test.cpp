@@ -117,6 +117,68 @@ TEST(Cli, RunReportsTheFailingLine) {
   EXPECT_TRUE(contains(json_run.output, "j.jsonl:2: unknown command 'lod'")) << json_run.output;
 }
 
+// Only stdout (what a script reading --json gets), and the exit code.
+CliRun run_cli_stdout(const std::string& args) {
+  const std::string command = std::string(DUALBLOCK_CLI) + " --quiet " + args + " 2>/dev/null";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  std::string output;
+  std::array<char, 4096> buffer{};
+  while (std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+// A failed command is in the report itself: error {line, command, message}, printed and written.
+TEST(Cli, RunJsonReportsTheError) {
+  dualblock::testing::TempDir dir;
+  dir.write("cube.geo", "SetFactory(\"OpenCASCADE\");\nBox(1) = {0,0,0,1,1,1};\n");
+  const auto journal = dir.write("j.jsonl", "{\"cmd\":\"load\",\"path\":\"cube.geo\",\"tets\":1000}\n\n{\"cmd\":\"blocks\"}\n");
+  const CliRun run = run_cli_stdout("run " + journal.string() + " --json --out " + (dir.path() / "out").string());
+  EXPECT_EQ(run.code, 3);
+  const auto report = nlohmann::json::parse(run.output);
+  ASSERT_TRUE(report.contains("error")) << run.output;
+  EXPECT_EQ(report.at("error").at("line"), 3);
+  EXPECT_EQ(report.at("error").at("command"), nlohmann::json({{"cmd", "blocks"}}));
+  EXPECT_TRUE(contains(report.at("error").at("message").get<std::string>(), "no frame field")) << run.output;
+  EXPECT_EQ(report.at("mesh").at("tets").get<int>() > 0, true);
+  std::ifstream in(dir.path() / "out" / "report.json");
+  EXPECT_EQ(nlohmann::json::parse(in).at("error"), report.at("error"));
+  // A line that does not parse has no command.
+  const auto bad = dir.write("bad.jsonl", "{\"cmd\":\"lod\"}\n");
+  const auto bad_report = nlohmann::json::parse(run_cli_stdout("run " + bad.string() + " --json").output);
+  EXPECT_EQ(bad_report.at("error").at("line"), 1);
+  EXPECT_TRUE(bad_report.at("error").at("command").is_null());
+  EXPECT_TRUE(contains(bad_report.at("error").at("message").get<std::string>(), "unknown command 'lod'"));
+  // A journal that ran whole has no error key.
+  const auto good = dir.write("good.jsonl", "{\"cmd\":\"load\",\"path\":\"cube.geo\",\"tets\":1000}\n");
+  const CliRun ok = run_cli_stdout("run " + good.string() + " --json");
+  EXPECT_EQ(ok.code, 0);
+  EXPECT_FALSE(nlohmann::json::parse(ok.output).contains("error"));
+}
+
+// `run --out DIR` makes DIR before the journal runs, so its exports can go there on a first run; a
+// folder nobody named is not made (a clear error), nor is an --out that cannot be a folder.
+TEST(Cli, RunMakesTheOutFolderBeforeTheExports) {
+  dualblock::testing::TempDir dir;
+  dir.write("cube.geo", "SetFactory(\"OpenCASCADE\");\nBox(1) = {0,0,0,1,1,1};\n");
+  const auto journal = dir.write("j.jsonl", "{\"cmd\":\"load\",\"path\":\"cube.geo\",\"tets\":1000}\n"
+                                            "{\"cmd\":\"export\",\"path\":\"results/sheets.vtk\"}\n");
+  const CliRun run = run_cli("run " + journal.string() + " --out " + (dir.path() / "results").string());
+  EXPECT_EQ(run.code, 0) << run.output;
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "results" / "sheets.vtk"));
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "results" / "report.json"));
+  const auto elsewhere = dir.write("k.jsonl", "{\"cmd\":\"load\",\"path\":\"cube.geo\",\"tets\":1000}\n"
+                                              "{\"cmd\":\"export\",\"path\":\"nowhere/sheets.vtk\"}\n");
+  const CliRun missing = run_cli("run " + elsewhere.string() + " --out " + (dir.path() / "results").string());
+  EXPECT_EQ(missing.code, 3);
+  EXPECT_TRUE(contains(missing.output, "k.jsonl:2: 'export'")) << missing.output;
+  EXPECT_TRUE(contains(missing.output, "nowhere does not exist")) << missing.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "nowhere"));
+  const CliRun file = run_cli("run " + journal.string() + " --out " + (dir.path() / "cube.geo").string());
+  EXPECT_EQ(file.code, 3);
+  EXPECT_TRUE(contains(file.output, "cannot create the folder")) << file.output;
+}
+
 TEST(Cli, DemoWritesItsReport) {
   dualblock::testing::TempDir dir;
   const CliRun run = run_cli("demo --out " + (dir.path() / "demo").string());

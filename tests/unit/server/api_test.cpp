@@ -110,6 +110,27 @@ TEST(ServerApi, PathsOutsideTheWorkingFolderAre403) {
   EXPECT_EQ(body_of(get(api, "/api/state"))["journal_length"], 0);
 }
 
+// A second frame keeps the sheets (traced again on the new field, same ids); the UI fetches their
+// new surfaces by id.
+TEST(ServerApi, ANewFieldKeepsTheSheets) {
+  TempDir dir;
+  Api api({dir.path()});
+  ASSERT_EQ(post(api, "/api/load_demo", {{"tets", 3000}}).status, 200);
+  ASSERT_EQ(post(api, "/api/frame").status, 200);
+  ASSERT_EQ(post(api, "/api/command", {{"cmd", "sheet"}, {"at", {2.0, 0.27, 0.52}}, {"dir", {1, 0, 0}}}).status, 200);
+  const auto before = get(api, "/api/sheets/1");
+  ASSERT_EQ(before.status, 200);
+  const auto r = post(api, "/api/frame", {{"tau", 4}});
+  ASSERT_EQ(r.status, 200) << r.body;
+  const json report = body_of(r)["state"]["report"];
+  ASSERT_EQ(report["sheets"].size(), 1u);
+  EXPECT_EQ(report["sheets"][0]["id"], 1);
+  ASSERT_EQ(report["frame"]["retraced"].size(), 1u);
+  EXPECT_EQ(report["frame"]["retraced"][0]["id"], 1);
+  EXPECT_EQ(get(api, "/api/sheets/1").status, 200);
+  EXPECT_EQ(body_of(get(api, "/api/sheets")).size(), 1u);
+}
+
 // ---------- the demo part, loaded once ----------
 
 class DemoApi : public ::testing::Test {
