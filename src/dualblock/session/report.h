@@ -30,7 +30,8 @@ struct SessionSheet;
 struct CheckStage;
 struct BlockStructure;
 struct HexStage;
-// sheets[]: {id, kind, tets, status, stops: [{reason, at, message}], self_intersections, time_ms}.
+// sheets[]: {id, kind, tets, status, stops: [{reason, at, message}], self_intersections, time_ms, offset,
+// start: {at, normal, axis, dir, angle_deg, next_angle_deg}, warnings, bbox}.
 nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets);
 // validity.{valid, dual_zones, dual_nodes, violations: [{rule, message, zones, entities, at}]}.
 nlohmann::json validity_report(const CheckStage& check);

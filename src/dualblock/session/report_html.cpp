@@ -92,6 +92,12 @@ std::string format_report_html(const json& report, const std::string& title) {
       "text-align:left}th{font-weight:600}.ok{color:#1e8449}.bad{color:#c0392b}h2{margin-top:1.5em}"
       "code{background:#f4f4f4;padding:0 .3em}</style></head><body>\n";
   out += fmt::format("<h1>{}</h1>\n", escape(title));
+  if (report.contains("error") && report.at("error").is_object()) {
+    const json& e = report.at("error");
+    const std::string where = e.contains("line") && e.at("line").is_number() ? fmt::format("line {}", e.at("line").get<std::size_t>()) : "the journal";
+    out += fmt::format("<p class=\"bad\"><b>failed at {}</b>: {}</p>\n", escape(where),
+                       escape(e.value("message", std::string())));
+  }
 
   if (report.contains("model")) {
     out += "<h2>Model</h2>\n";
@@ -117,6 +123,7 @@ std::string format_report_html(const json& report, const std::string& title) {
     for (const json& s : report.at("sheets")) {
       std::string stops;
       for (const json& stop : s.value("stops", json::array())) stops += escape(stop.value("message", "")) + "<br>";
+      for (const json& w : s.value("warnings", json::array())) stops += "warning: " + escape(w.get<std::string>()) + "<br>";
       out += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1f}</td><td>{}</td></tr>\n",
                          text_of(s.at("id")), escape(text_of(s.at("kind"))), text_of(s.at("tets")),
                          escape(text_of(s.at("status"))), s.value("time_ms", 0.0), stops);

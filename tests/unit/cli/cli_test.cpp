@@ -143,6 +143,9 @@ TEST(Cli, RunJsonReportsTheError) {
   EXPECT_EQ(report.at("mesh").at("tets").get<int>() > 0, true);
   std::ifstream in(dir.path() / "out" / "report.json");
   EXPECT_EQ(nlohmann::json::parse(in).at("error"), report.at("error"));
+  std::ifstream html(dir.path() / "out" / "report.html");
+  const std::string page{std::istreambuf_iterator<char>(html), std::istreambuf_iterator<char>()};
+  EXPECT_TRUE(contains(page, "failed at line 3")) << page.substr(0, 600);
   // A line that does not parse has no command.
   const auto bad = dir.write("bad.jsonl", "{\"cmd\":\"lod\"}\n");
   const auto bad_report = nlohmann::json::parse(run_cli_stdout("run " + bad.string() + " --json").output);
