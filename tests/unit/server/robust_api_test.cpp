@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <random>
 #include <thread>
 
 #include "api.h"
@@ -188,6 +189,53 @@ TEST_F(CubeApi, IdsAndCountsAreNotTruncated) {
   EXPECT_EQ(json::parse(get(api(), "/api/progress").body)["busy"], false);
   EXPECT_EQ(journal_length(), before);
   EXPECT_EQ(json::parse(get(api(), "/api/sheets").body).size(), 3u);
+}
+
+// Random requests (the endpoints that stay quick on a small part, with values of every type and
+// size swapped in): never a 500, never a throw, and the session still answers afterwards.
+TEST_F(CubeApi, RandomRequestsAreNever500) {
+  std::mt19937 rng(16);
+  const std::vector<json> values = {json(nullptr), json(true), json(-1), json(0), json(4294967297LL),
+                                    json(18446744073709551615ULL), json(1e308), json(-1e308), json(1e-320), json("x"),
+                                    json(std::string(300, '\xff')), json::array(), json({1, 2}), json({1e308, 1e308, 1e308}),
+                                    json({0.5, 0.5, 0.5}), json::object(), json({{"cmd", "undo"}}), json({0, 1, 2, 3})};
+  const std::vector<std::pair<std::string, json>> templates = {
+      {"/api/pick", {{"at", {0.5, 0.5, 0.5}}}},
+      {"/api/preview", {{"cmd", "sheet"}, {"at", {0.4, 0.5, 0.6}}, {"dir", {1, 0, 0}}}},
+      {"/api/preview", {{"cmd", "boundary_sheet"}, {"at", {0.0, 0.5, 0.5}}, {"surfaces", {0}}, {"offset", 0.1}}},
+      {"/api/preview", {{"cmd", "plane_sheet"}, {"at", {0.3, 0.5, 0.5}}, {"normal", {0, 1, 0}}}},
+      {"/api/frames", {{"at", {0.5, 0.5, 0.5}}, {"radius", 0.2}, {"max", 50}}},
+      {"/api/section", {{"origin", {0.5, 0.5, 0.5}}, {"normal", {0, 0, 1}}}},
+      {"/api/remove", {{"id", 2}}},
+      {"/api/command", {{"cmd", "remove_sheet"}, {"id", 1}}},
+      {"/api/accept", json::object()},
+      {"/api/discard", json::object()},
+      {"/api/undo", json::object()},
+      {"/api/redo", json::object()},
+  };
+  for (int i = 0; i < 1500; ++i) {
+    auto [path, body] = templates[rng() % templates.size()];
+    // Swap one field (or the whole body) for another value, or add an unknown field.
+    const int what = static_cast<int>(rng() % 4);
+    if (what == 0) {
+      body = values[rng() % values.size()];
+    } else if (what == 1 && body.is_object() && !body.empty()) {
+      auto it = body.begin();
+      std::advance(it, static_cast<long>(rng() % body.size()));
+      if (it.key() != "cmd") *it = values[rng() % values.size()];
+    } else if (what == 2) {
+      body["zzz"] = values[rng() % values.size()];
+    }
+    const auto r = post_text(api(), path, body.dump(-1, ' ', false, json::error_handler_t::replace));
+    ASSERT_NE(r.status, 500) << path << " " << body.dump(-1, ' ', false, json::error_handler_t::replace) << ": " << r.body;
+    ASSERT_TRUE(r.content_type != "application/json" || !json::parse(r.body, nullptr, false).is_discarded()) << r.body;
+    if (i % 100 == 0) ASSERT_EQ(get(api(), "/api/sheets/" + std::to_string(rng() % 5)).status == 500, false);
+  }
+  // Back to the three sheets for the other tests.
+  while (json::parse(get(api(), "/api/state").body)["can_undo"] &&
+         json::parse(get(api(), "/api/sheets").body).size() != 3)
+    ASSERT_EQ(post(api(), "/api/undo").status, 200);
+  EXPECT_EQ(get(api(), "/api/state").status, 200);
 }
 
 // Fields of wrong types are 400s with the field's name, not 500s.
