@@ -190,7 +190,11 @@ struct BoundaryPatch {
   Vec3 centre{};
   Vec3 normal{};  // unit, or 0
   double weight = 0;
+  bool curved = false;  // its normals spread by more than kFlatPatch allows
 };
+
+// A patch whose mean normal keeps this share of its area is flat (one plane, within about 10 deg).
+constexpr double kFlatPatch = 0.985;
 
 std::vector<BoundaryPatch> boundary_patches(const TetMesh& mesh, const DualStructure& dual) {
   std::vector<BoundaryPatch> out(dual.zones.size());
@@ -212,6 +216,7 @@ std::vector<BoundaryPatch> boundary_patches(const TetMesh& mesh, const DualStruc
   }
   for (BoundaryPatch& p : out) {
     if (p.weight > 0) p.centre = (1.0 / p.weight) * p.centre;
+    p.curved = p.weight > 0 && norm(p.normal) < kFlatPatch * p.weight;
     if (norm(p.normal) > 1e-12) p.normal = (1.0 / norm(p.normal)) * p.normal;
   }
   return out;
@@ -248,9 +253,9 @@ BoundaryFaceId patch_middle(const TetMesh& mesh, const BoundaryPatch& patch, Vec
 }
 
 // On its corner; else projected on the nearest sharp curve it touches; else on the surface it
-// touches at the middle of its part of the boundary (patch_middle: a zone at a rounded corner of a
-// part with no sharp curve goes on the round, not on the flat face nearest its volume centre); else
-// at its centre. A vertex that is not a corner (a circle's seam end) and a smooth or seam curve are not
+// touches: where the zone's part of the boundary is curved, at its middle (patch_middle: a zone at a
+// rounded corner of a part with no sharp curve goes on the round, not on the flat face nearest its
+// volume centre), else nearest the zone's centre; else at its centre. A vertex that is not a corner (a circle's seam end) and a smooth or seam curve are not
 // features: a node is not pinned to them.
 PrimalNode place_node(const TetMesh& mesh, const GeometryModel& geometry, const BoundaryProjector& projector, const DualZone& zone,
                       const BoundaryPatch& patch, std::uint32_t z) {
@@ -277,7 +282,7 @@ PrimalNode place_node(const TetMesh& mesh, const GeometryModel& geometry, const 
   if (std::isfinite(best) || zone.dim == 3) return node;
   // The middle of its part of the boundary, on the surface there.
   Vec3 hit;
-  if (patch.weight > 0 && norm(patch.normal) > 0.5 && geometry.face_surface.size() > 0) {
+  if (patch.curved && norm(patch.normal) > 0.5 && geometry.face_surface.size() > 0) {
     const BoundaryFaceId f = patch_middle(mesh, patch, hit);
     if (f.valid() && f.index() < geometry.face_surface.size() && geometry.face_surface[f.index()].valid()) {
       const SurfaceId surface = geometry.face_surface[f.index()];

@@ -58,6 +58,9 @@ TEST(MamboJournals, S7BlocksWith36ConformingBlocksAndNoInvertedHex) {
   EXPECT_EQ(h.at("degenerate"), 0);
   EXPECT_GT(h.at("min_scaled_jacobian").get<double>(), 0.1);
   EXPECT_LT(h.at("max_boundary_distance").get<double>(), 1e-6);
+  // The hexes cover the part (the chord slivers of its curved surfaces put back).
+  EXPECT_EQ(h.at("covering"), true) << h.at("problems").dump();
+  EXPECT_NEAR(h.at("volume_ratio").get<double>(), 1.0, 0.01);
 }
 
 TEST(MamboJournals, S40BlocksWith49ConformingBlocksAndNoInvertedHex) {
@@ -116,6 +119,8 @@ TEST(MamboJournals, I11oS1BlocksWith61ConformingBlocksAndNoInvertedHex) {
     min_sj = std::min(min_sj, b.at("min_scaled_jacobian").get<double>());
   }
   EXPECT_DOUBLE_EQ(min_sj, r.at("hex").at("min_scaled_jacobian").get<double>());
+  EXPECT_EQ(r.at("hex").at("covering"), true) << r.at("hex").at("problems").dump();
+  EXPECT_NEAR(r.at("hex").at("volume_ratio").get<double>(), 1.0, 0.01);
 
   // Without the z-plate's z 5.5 split (sheet 23), a block edge joins the two ends of the hub's end
   // circle across the z-plate (vertices 4, 5 at (63, 36.64, +-8)): it is the straight edge on the end
@@ -169,6 +174,8 @@ TEST(MamboJournals, I18oS22BlocksWith93ConformingBlocksAndNoInvertedHex) {
   EXPECT_EQ(r.at("hex").at("inverted"), 0);
   EXPECT_EQ(r.at("hex").at("degenerate"), 0);
   EXPECT_GT(r.at("hex").at("min_scaled_jacobian").get<double>(), 0.1);
+  EXPECT_EQ(r.at("hex").at("covering"), true) << r.at("hex").at("problems").dump();
+  EXPECT_NEAR(r.at("hex").at("volume_ratio").get<double>(), 1.0, 0.01);
 }
 
 }  // namespace

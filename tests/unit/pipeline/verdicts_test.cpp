@@ -68,8 +68,10 @@ Verdict verdict_of(Session& session, const TempDir& dir) {
 }
 
 // `hex` with `fields`, then the report's hex verdict checked against Verdict's: the same hexes, the
-// same volume, covering the part within 1% once chord slivers are put back.
-json hex_and_verdict(Session& session, const json& fields, const TempDir& dir, Verdict& verdict) {
+// same volume, the same inverted count; with `expect_covering`, covering the part within 1% once chord
+// slivers are put back.
+json hex_and_verdict(Session& session, const json& fields, const TempDir& dir, Verdict& verdict,
+                     bool expect_covering = true) {
   json cmd = fields;
   cmd["cmd"] = "hex";
   const Status s = session.execute(cmd, dir.path());
@@ -79,8 +81,11 @@ json hex_and_verdict(Session& session, const json& fields, const TempDir& dir, V
   EXPECT_EQ(verdict.hexahedra, h.at("cells").get<std::size_t>());
   // Verdict splits a hex with warped faces otherwise: the two volumes agree to the warp.
   EXPECT_NEAR(verdict.volume, h.at("volume").get<double>(), 3e-3 * std::abs(verdict.volume));
-  EXPECT_EQ(h.at("covering"), true) << h.dump();
-  EXPECT_NEAR(h.at("volume_ratio").get<double>(), 1.0, 0.01);
+  EXPECT_EQ(verdict.inverted, h.at("inverted").get<std::size_t>());
+  const bool covering = std::abs(h.at("volume_ratio").get<double>() - 1.0) <= 0.01;
+  EXPECT_EQ(h.at("covering").get<bool>(), covering);
+  EXPECT_EQ(h.at("problems").empty(), covering);
+  if (expect_covering) EXPECT_TRUE(covering) << h.at("problems").dump();
   return h;
 }
 
@@ -198,6 +203,68 @@ TEST(Verdicts, ZonesNoBlockReachesAreRefusedWithTheirPlace) {
     if (at[0] < 10 && r > 3 && r < 6) ++quarters;
   }
   EXPECT_EQ(quarters, 4u) << report.at("validity").at("violations").dump();
+}
+
+TEST(Verdicts, NotchBoxPicksAgreeAtTwoTetCounts) {
+  // A box with a cylindrical notch across its top (tests/data/models/notch_box.geo), blocked the way a
+  // user tries it: several pick sets, two tet counts. Whatever the structure, check and blocks agree,
+  // and the hex verdicts (inverted, covering) are Verdict's. (Blocks whose face follows the notch round
+  // by 90 degrees can still fold in the transfinite interior: then `hex` says NOT covering, with the
+  // inverted count.)
+  const std::vector<std::vector<json>> pick_sets = {
+      // x 3, x 17, y 5, z 3 and the notch's boundary sheet: the notch's side zones hold two corners each.
+      {{{"cmd", "sheet"}, {"at", {3, 5, 5}}, {"dir", {1, 0, 0}}},
+       {{"cmd", "sheet"}, {"at", {17, 5, 5}}, {"dir", {1, 0, 0}}},
+       {{"cmd", "sheet"}, {"at", {3, 5, 5}}, {"dir", {0, 1, 0}}},
+       {{"cmd", "sheet"}, {"at", {3, 5, 3}}, {"dir", {0, 0, 1}}},
+       {{"cmd", "boundary_sheet"}, {"at", {10, 5, 6}}}},
+      // ... and x 10 under the notch.
+      {{{"cmd", "sheet"}, {"at", {3, 5, 5}}, {"dir", {1, 0, 0}}},
+       {{"cmd", "sheet"}, {"at", {17, 5, 5}}, {"dir", {1, 0, 0}}},
+       {{"cmd", "sheet"}, {"at", {3, 5, 5}}, {"dir", {0, 1, 0}}},
+       {{"cmd", "sheet"}, {"at", {3, 5, 3}}, {"dir", {0, 0, 1}}},
+       {{"cmd", "boundary_sheet"}, {"at", {10, 5, 6}}},
+       {{"cmd", "sheet"}, {"at", {10, 5, 3}}, {"dir", {1, 0, 0}}}},
+      // Sheets beside the notch's edges and a second y sheet.
+      {{{"cmd", "sheet"}, {"at", {4.5, 5, 5}}, {"dir", {1, 0, 0}}},
+       {{"cmd", "sheet"}, {"at", {15.5, 5, 5}}, {"dir", {1, 0, 0}}},
+       {{"cmd", "sheet"}, {"at", {3, 3, 5}}, {"dir", {0, 1, 0}}},
+       {{"cmd", "sheet"}, {"at", {3, 7, 5}}, {"dir", {0, 1, 0}}},
+       {{"cmd", "sheet"}, {"at", {3, 5, 3}}, {"dir", {0, 0, 1}}},
+       {{"cmd", "sheet"}, {"at", {10, 5, 3}}, {"dir", {1, 0, 0}}}},
+      // Oblique plane sheets through the notch.
+      {{{"cmd", "plane_sheet"}, {"at", {10, 5, 4}}, {"normal", {1, 0.3, 0}}},
+       {{"cmd", "plane_sheet"}, {"at", {10, 5, 4}}, {"normal", {0, 1, 0.2}}},
+       {{"cmd", "plane_sheet"}, {"at", {10, 5, 3}}, {"normal", {0, 0, 1}}}}};
+  std::size_t built = 0, refused = 0;
+  for (std::size_t tets : {20000u, 40000u}) {
+    Session session;
+    run_all(session, {{{"cmd", "load"}, {"path", "notch_box.geo"}, {"tets", tets}}, {{"cmd", "frame"}}}, kModels);
+    for (std::size_t k = 0; k < pick_sets.size(); ++k) {
+      SCOPED_TRACE("tets " + std::to_string(tets) + ", pick set " + std::to_string(k));
+      std::vector<json> commands = pick_sets[k];
+      run_all(session, commands, kModels);
+      if (check_and_blocks_agree(session, kModels)) {
+        ++built;
+        const json b = session.report().at("blocks");
+        if (b.at("conforming").get<bool>()) {
+          TempDir dir;
+          Verdict v;
+          hex_and_verdict(session, {{"cells", 4}}, dir, v, false);
+        } else {
+          EXPECT_FALSE(session.execute({{"cmd", "hex"}, {"cells", 4}}, kModels).ok());
+          for (const json& problem : b.at("problems")) EXPECT_NE(problem.get<std::string>().find(" at ("), std::string::npos);
+        }
+      } else {
+        ++refused;
+      }
+      for (std::size_t i = 0; i < commands.size(); ++i) {
+        const std::uint32_t id = session.sheets().back().id;
+        ASSERT_TRUE(session.execute({{"cmd", "remove_sheet"}, {"id", id}}, kModels).ok());
+      }
+    }
+  }
+  EXPECT_GT(built + refused, 0u);
 }
 
 }  // namespace
