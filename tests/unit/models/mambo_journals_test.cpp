@@ -1,11 +1,14 @@
 // The MAMBO journals of issue 9 (tests/e2e/mambo), run through a Session as `dualblock run` does.
 // S7 blocks (docs/mambo.md): its journal runs at the paper's tet count (about 6 s on 2 cores) and this
 // test pins the facts of the result: valid, every sheet closed, conforming blocks, a hex mesh without
-// inverted cells. S40 (about 25 s at its 404k tets), i11o_s1 (about 8 s, with two variants of its
-// journal that once broke the hex mesh) and i18o_s22 (plane sheets at its gusset foot) likewise. S34
-// does not block (see its header) and is not run here.
+// inverted cells. i11o_s1 (about 8 s, with two variants of its journal that once broke the hex mesh) and
+// i18o_s22 (plane sheets at its gusset foot) likewise. S40 (about 25 s at its 404k tets) is refused by
+// `check` (rule 11, the pad rim round the pocket's front end) and the test pins that. S34 does not block
+// (see its header) and is not run here.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -60,27 +63,63 @@ TEST(MamboJournals, S7BlocksWith36ConformingBlocksAndNoInvertedHex) {
   EXPECT_LT(h.at("max_boundary_distance").get<double>(), 1e-6);
 }
 
-TEST(MamboJournals, S40BlocksWith49ConformingBlocksAndNoInvertedHex) {
+// S40 does not block: the pad's top layer round the front end of the pocket (above sheet 11, z -5.8) lies in
+// two zones, one each side of sheet 3 (x 0), bounded by sheets 3, 5 (y -47) and 11, whose crossing lies in the
+// pocket; no block reaches them (rule 11). No sheet the field allows can split them (docs/mambo.md): the two
+// front valence-5 lines run across the pad ring below the pad, from the pocket floor to the base top, with
+// their axis along z, so only z-normal sheets may cross them.
+TEST(MamboJournals, S40CheckRefusesThePadRimRoundThePocketFront) {
   const auto model = std::filesystem::path(DUALBLOCK_SHARED_DIR) / "models" / "mambo" / "Simple" / "S40.step";
   ASSERT_TRUE(std::filesystem::exists(model)) << model;
   Session session;
   const JournalRunResult result = run_journal(session, kMamboJournals / "S40.jsonl");
-  ASSERT_TRUE(result.status.ok()) << result.status.error().message;
+  ASSERT_FALSE(result.status.ok());
+  EXPECT_NE(result.status.error().message.find("'blocks': the dual structure is invalid"), std::string::npos)
+      << result.status.error().message;
+  EXPECT_NE(result.status.error().message.find("rule 11"), std::string::npos) << result.status.error().message;
   const json r = session.report();
   EXPECT_GT(r.at("mesh").at("tets").get<double>(), 0.9 * 414542);
   EXPECT_EQ(r.at("singularity").at("points_interior"), 0);
+
+  // The front valence-5 lines: from the pocket floor (z -13.75) to the base top (z -8.75) in front of the
+  // pocket's round end, their axis along z, across their run.
+  int front_lines = 0;
+  for (const json& line : r.at("singularity").at("line_list")) {
+    const json& ends = line.at("ends");
+    const double y0 = ends[0].at("at")[1].get<double>(), y1 = ends[1].at("at")[1].get<double>();
+    if (line.at("valence") != 5 || std::max(y0, y1) > -47) continue;
+    ++front_lines;
+    const double z0 = ends[0].at("at")[2].get<double>(), z1 = ends[1].at("at")[2].get<double>();
+    EXPECT_NEAR(std::min(z0, z1), -13.75, 1e-6);
+    EXPECT_NEAR(std::max(z0, z1), -8.75, 1e-6);
+    EXPECT_GT(std::abs(line.at("direction")[2].get<double>()), 0.99);
+  }
+  EXPECT_EQ(front_lines, 2);
+
   ASSERT_EQ(r.at("sheets").size(), 22u);
   for (const json& s : r.at("sheets")) EXPECT_EQ(s.at("status"), "closed") << s.at("id");
-  EXPECT_EQ(r.at("validity").at("valid"), true);
-  EXPECT_EQ(r.at("validity").at("dual_zones"), 138);
-  EXPECT_EQ(r.at("blocks").at("count"), 49);
-  EXPECT_EQ(r.at("blocks").at("conforming"), true) << r.at("blocks").at("problems").dump();
-  EXPECT_EQ(r.at("hex").at("cells"), 49 * 27);
-  EXPECT_EQ(r.at("hex").at("inverted"), 0);
-  EXPECT_EQ(r.at("hex").at("degenerate"), 0);
-  EXPECT_GT(r.at("hex").at("min_scaled_jacobian").get<double>(), 0.1);
+  const json& v = r.at("validity");
+  EXPECT_EQ(v.at("valid"), false);
+  EXPECT_EQ(v.at("dual_zones"), 138);
+  EXPECT_EQ(v.at("dual_nodes"), 49);
+  ASSERT_EQ(v.at("violations").size(), 2u) << v.at("violations").dump();
+  int left = 0, right = 0;
+  for (const json& violation : v.at("violations")) {
+    EXPECT_EQ(violation.at("rule"), 11) << violation.dump();
+    ASSERT_EQ(violation.at("zones").size(), 1u);
+    const json& zone = v.at("zone_list").at(violation.at("zones")[0].get<std::size_t>());
+    EXPECT_EQ(zone.at("sheets"), json::array({3, 5, 11}));
+    EXPECT_GT(zone.at("tets").get<int>(), 500);
+    const json& at = violation.at("at");
+    EXPECT_GT(at[2].get<double>(), -5.8);  // above sheet 11, under the pad top (z -3.75)
+    EXPECT_LT(at[1].get<double>(), -47);   // in front of sheet 5
+    EXPECT_GT(at[1].get<double>(), -66.18);  // behind the pad's front tip
+    (at[0].get<double>() < 0 ? left : right) += 1;
+  }
+  EXPECT_EQ(left, 1);
+  EXPECT_EQ(right, 1);
+  EXPECT_FALSE(r.contains("blocks"));
 }
-
 
 // Runs a command on the session; a failure fails the test with the command.
 void expect_ok(Session& session, const json& command) {
