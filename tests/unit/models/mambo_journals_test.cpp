@@ -2,8 +2,8 @@
 // S7 blocks (docs/mambo.md): its journal runs at the paper's tet count (about 6 s on 2 cores) and this
 // test pins the facts of the result: valid, every sheet closed, conforming blocks, a hex mesh without
 // inverted cells. i11o_s1 (about 8 s, with two variants of its journal that once broke the hex mesh) and
-// i18o_s22 (plane sheets at its gusset foot) likewise. S40 (about 25 s at its 404k tets) is refused by
-// `check` (rule 11, the pad rim round the pocket's front end) and the test pins that. S34 does not block
+// i18o_s22 (plane sheets at its gusset foot) likewise. S40 (about 60 s at its 404k tets) does not block:
+// the test pins where its blocks leave gaps. S34 does not block
 // (see its header) and is not run here.
 #include <gtest/gtest.h>
 
@@ -63,26 +63,26 @@ TEST(MamboJournals, S7BlocksWith36ConformingBlocksAndNoInvertedHex) {
   EXPECT_LT(h.at("max_boundary_distance").get<double>(), 1e-6);
 }
 
-// S40 does not block: the pad's top layer round the front end of the pocket (above sheet 11, z -5.8) lies in
-// two zones, one each side of sheet 3 (x 0), bounded by sheets 3, 5 (y -47) and 11, whose crossing lies in the
-// pocket; no block reaches them (rule 11). No sheet the field allows can split them (docs/mambo.md): the two
-// front valence-5 lines run across the pad ring below the pad, from the pocket floor to the base top, with
-// their axis along z, so only z-normal sheets may cross them.
-TEST(MamboJournals, S40CheckRefusesThePadRimRoundThePocketFront) {
+// S40 does not block (docs/mambo.md). The pocket's front valence-5 lines run across their axis (z), under the
+// pad ring, from the pocket floor to the base top just outside the pad's foot; a sheet may cross a line only
+// with its normal along the axis, so no sheet separates the pocket from the pad's foot there. The journal's
+// structure is valid (the pad wall's layer makes the pad rim a block corner), but the zones that hold the
+// pocket lines reach from the pocket to the base top or to the pad's back corners, and the blocks at them
+// leave gaps: the test pins that every gap but one (on a front fillet) has a corner in such a zone.
+TEST(MamboJournals, S40BlocksLeaveGapsAtTheZonesOfThePocketLines) {
   const auto model = std::filesystem::path(DUALBLOCK_SHARED_DIR) / "models" / "mambo" / "Simple" / "S40.step";
   ASSERT_TRUE(std::filesystem::exists(model)) << model;
   Session session;
   const JournalRunResult result = run_journal(session, kMamboJournals / "S40.jsonl");
   ASSERT_FALSE(result.status.ok());
-  EXPECT_NE(result.status.error().message.find("'blocks': the dual structure is invalid"), std::string::npos)
+  EXPECT_NE(result.status.error().message.find("'hex': hex mesh: the blocks are not conforming"), std::string::npos)
       << result.status.error().message;
-  EXPECT_NE(result.status.error().message.find("rule 11"), std::string::npos) << result.status.error().message;
   const json r = session.report();
   EXPECT_GT(r.at("mesh").at("tets").get<double>(), 0.9 * 414542);
   EXPECT_EQ(r.at("singularity").at("points_interior"), 0);
 
   // The front valence-5 lines: from the pocket floor (z -13.75) to the base top (z -8.75) in front of the
-  // pocket's round end, their axis along z, across their run.
+  // pocket's round end, their axis along z.
   int front_lines = 0;
   for (const json& line : r.at("singularity").at("line_list")) {
     const json& ends = line.at("ends");
@@ -96,29 +96,46 @@ TEST(MamboJournals, S40CheckRefusesThePadRimRoundThePocketFront) {
   }
   EXPECT_EQ(front_lines, 2);
 
-  ASSERT_EQ(r.at("sheets").size(), 22u);
+  ASSERT_EQ(r.at("sheets").size(), 23u);
   for (const json& s : r.at("sheets")) EXPECT_EQ(s.at("status"), "closed") << s.at("id");
   const json& v = r.at("validity");
-  EXPECT_EQ(v.at("valid"), false);
-  EXPECT_EQ(v.at("dual_zones"), 138);
-  EXPECT_EQ(v.at("dual_nodes"), 49);
-  ASSERT_EQ(v.at("violations").size(), 2u) << v.at("violations").dump();
-  int left = 0, right = 0;
-  for (const json& violation : v.at("violations")) {
-    EXPECT_EQ(violation.at("rule"), 11) << violation.dump();
-    ASSERT_EQ(violation.at("zones").size(), 1u);
-    const json& zone = v.at("zone_list").at(violation.at("zones")[0].get<std::size_t>());
-    EXPECT_EQ(zone.at("sheets"), json::array({3, 5, 11}));
-    EXPECT_GT(zone.at("tets").get<int>(), 500);
-    const json& at = violation.at("at");
-    EXPECT_GT(at[2].get<double>(), -5.8);  // above sheet 11, under the pad top (z -3.75)
-    EXPECT_LT(at[1].get<double>(), -47);   // in front of sheet 5
-    EXPECT_GT(at[1].get<double>(), -66.18);  // behind the pad's front tip
-    (at[0].get<double>() < 0 ? left : right) += 1;
+  EXPECT_EQ(v.at("valid"), true) << v.at("violations").dump();
+  EXPECT_EQ(v.at("dual_zones"), 146);
+  EXPECT_EQ(v.at("dual_nodes"), 52);
+
+  const json& b = r.at("blocks");
+  EXPECT_EQ(b.at("count"), 52);
+  EXPECT_EQ(b.at("conforming"), false);
+  ASSERT_EQ(b.at("problems").size(), 12u) << b.at("problems").dump();
+  // A zone that holds a valence-5 line of the pocket (all four run from its floor).
+  const auto holds_pocket_line = [&](std::size_t node) {
+    const json& zone = v.at("zone_list").at(b.at("node_list").at(node).at("zone").get<std::size_t>());
+    for (const json& line : zone.at("lines")) {
+      const json& l = r.at("singularity").at("line_list").at(line.get<std::size_t>());
+      if (l.at("valence") != 5) continue;
+      for (const json& end : l.at("ends"))
+        if (std::abs(end.at("at")[2].get<double>() + 13.75) < 1e-6) return true;
+    }
+    return false;
+  };
+  int at_pocket_lines = 0;
+  for (const json& problem : b.at("problems")) {
+    const std::string text = problem.get<std::string>();
+    EXPECT_NE(text.find("lies on no surface"), std::string::npos) << text;
+    std::size_t open = text.find("block face (");
+    ASSERT_NE(open, std::string::npos) << text;
+    std::string ids = text.substr(open + 12, text.find(')', open) - open - 12);
+    bool found = false;
+    for (std::size_t at = 0; at < ids.size();) {
+      std::size_t end = ids.find(',', at);
+      if (end == std::string::npos) end = ids.size();
+      found = found || holds_pocket_line(std::stoul(ids.substr(at, end - at)));
+      at = end + 1;
+    }
+    at_pocket_lines += found ? 1 : 0;
   }
-  EXPECT_EQ(left, 1);
-  EXPECT_EQ(right, 1);
-  EXPECT_FALSE(r.contains("blocks"));
+  EXPECT_EQ(at_pocket_lines, 11);
+  EXPECT_FALSE(r.contains("hex"));
 }
 
 // Runs a command on the session; a failure fails the test with the command.
