@@ -68,7 +68,7 @@ TEST(MamboJournals, S7BlocksWith36ConformingBlocksAndNoInvertedHex) {
 // with its normal along the axis, so no sheet separates the pocket from the pad's foot there. The journal's
 // structure is valid (the pad wall's layer makes the pad rim a block corner), but the zones that hold the
 // pocket lines reach from the pocket to the base top or to the pad's back corners, and the blocks at them
-// leave gaps: the test pins that every gap but one (on a front fillet) has a corner in such a zone.
+// leave gaps: the test pins that every gap has a corner in such a zone.
 TEST(MamboJournals, S40BlocksLeaveGapsAtTheZonesOfThePocketLines) {
   const auto model = std::filesystem::path(DUALBLOCK_SHARED_DIR) / "models" / "mambo" / "Simple" / "S40.step";
   ASSERT_TRUE(std::filesystem::exists(model)) << model;
@@ -106,7 +106,7 @@ TEST(MamboJournals, S40BlocksLeaveGapsAtTheZonesOfThePocketLines) {
   const json& b = r.at("blocks");
   EXPECT_EQ(b.at("count"), 52);
   EXPECT_EQ(b.at("conforming"), false);
-  ASSERT_EQ(b.at("problems").size(), 12u) << b.at("problems").dump();
+  ASSERT_EQ(b.at("problems").size(), 11u) << b.at("problems").dump();
   // A zone that holds a valence-5 line of the pocket (all four run from its floor).
   const auto holds_pocket_line = [&](std::size_t node) {
     const json& zone = v.at("zone_list").at(b.at("node_list").at(node).at("zone").get<std::size_t>());
@@ -134,7 +134,7 @@ TEST(MamboJournals, S40BlocksLeaveGapsAtTheZonesOfThePocketLines) {
     }
     at_pocket_lines += found ? 1 : 0;
   }
-  EXPECT_EQ(at_pocket_lines, 11);
+  EXPECT_EQ(at_pocket_lines, 11);  // all of them
   EXPECT_FALSE(r.contains("hex"));
 }
 
