@@ -318,9 +318,10 @@ Vec3 nodes_centre(const BlockStructure& blocks, const std::array<std::uint32_t, 
   return (1.0 / static_cast<double>(N)) * sum;
 }
 
-// A corner whose scaled Jacobian is within this of 0 is flat (nodes collinear or coplanar): degenerate,
-// not inverted.
-constexpr double kDegenerateCorner = 1e-6;
+// A corner whose scaled Jacobian is within this of 0 is flat (nodes collinear, coplanar or nearly
+// coincident): degenerate; below -kDegenerateCorner it is inverted. No mesh of such a block is valid:
+// its hexes at that corner are as flat as the corner.
+constexpr double kDegenerateCorner = 1e-3;
 
 std::string node_where(const PrimalNode& n) {
   const char* dims[4] = {"vertex", "curve", "surface", "volume"};
@@ -369,7 +370,7 @@ std::string corner_problem(const TetMesh& mesh, const GeometryModel& geometry, c
     nodes += (nodes.empty() ? "" : "; ") + node_where(out.nodes[block.nodes[k]]);
   const std::string head = fmt::format("block {} (dual node {} at {})", b, block.dual_node,
                                        point_text(dual.nodes[block.dual_node].centre));
-  if (worst_j > kDegenerateCorner)
+  if (worst_j < -kDegenerateCorner)
     return fmt::format("{} is inverted: its corner at node {} has scaled Jacobian {:.3g} ({})", head,
                        block.nodes[worst], worst_j, nodes);
   std::string advice = "move one of the sheets so that the nodes spread out";
@@ -390,6 +391,43 @@ std::string corner_problem(const TetMesh& mesh, const GeometryModel& geometry, c
   return fmt::format("{} is degenerate: its corner at node {} is flat (scaled Jacobian {:.2g}: nodes collinear or coplanar: "
                      "{}); {}",
                      head, block.nodes[worst], worst_j, nodes, advice);
+}
+
+// Interior block edges are straight and interior faces bilinear in the hex mesh: a sample of one
+// that lies outside the part (farther than kOutsideShare of its length from the boundary) means the
+// block spans a hole or an opening, and its hexes fold there however the corners look.
+constexpr double kOutsideShare = 0.05;
+
+void outside_problems(const TetLocator& locator, const BoundaryProjector& projector, const DualStructure& dual,
+                      BlockStructure& out) {
+  auto outside_by = [&](const Vec3& p, double scale) {
+    if (locator.inside(p)) return false;
+    return projector.project_on_boundary_facets(p).distance > kOutsideShare * scale;
+  };
+  for (const BlockEdge& edge : out.edges) {
+    if (edge.on.dim != 3) continue;
+    const Vec3 a = out.nodes[edge.nodes[0]].position, b = out.nodes[edge.nodes[1]].position;
+    for (double t : {0.25, 0.5, 0.75}) {
+      const Vec3 p = (1 - t) * a + t * b;
+      if (!outside_by(p, norm(b - a))) continue;
+      out.conformity_problems.push_back(fmt::format(
+          "block edge ({}, {}) from {} to {} passes outside the part at {}: its blocks span a hole or an opening there; "
+          "add a sheet that splits them along it (a block edge must run through material)",
+          edge.nodes[0], edge.nodes[1], point_text(a), point_text(b), point_text(p)));
+      break;
+    }
+  }
+  for (std::uint32_t b = 0; b < out.blocks.size(); ++b) {
+    const Block& block = out.blocks[b];
+    const Vec3 c = nodes_centre(out, block.nodes);
+    double diagonal = 0;
+    for (int i = 0; i < 8; ++i) diagonal = std::max(diagonal, norm(out.nodes[block.nodes[i]].position - c));
+    if (outside_by(c, 2 * diagonal))
+      out.conformity_problems.push_back(fmt::format(
+          "block {} (dual node {} at {}) has its centre {} outside the part: it spans a hole or an opening; add a sheet "
+          "through it",
+          b, block.dual_node, point_text(dual.nodes[block.dual_node].centre), point_text(c)));
+  }
 }
 
 }  // namespace
@@ -426,7 +464,8 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
 
 Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
                                         const BoundaryProjector& projector, const DualStructure& dual,
-                                        const BlockTopology& topology, const BlockOptions&) {
+                                        const BlockTopology& topology, const BlockOptions&,
+                                        const TetLocator* locator) {
   BlockStructure out;
   out.nodes.reserve(dual.zones.size());
   const std::vector<BoundaryPatch> patches = boundary_patches(mesh, dual);
@@ -577,6 +616,7 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
   for (const Block& b : out.blocks)
     if (b.min_corner_jacobian <= kDegenerateCorner)
       out.conformity_problems.push_back(corner_problem(mesh, geometry, out, dual, static_cast<std::uint32_t>(&b - out.blocks.data())));
+  if (locator) outside_problems(*locator, projector, dual, out);
   out.conforming = out.conformity_problems.empty();
   return out;
 }

@@ -70,9 +70,13 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
                                         const BoundaryProjector& projector, const std::vector<SheetRef>& sheets,
                                         const DualStructure& dual, const BlockOptions& options = {});
 // The same from the topology `check` assembled (ValidityReport::topology): the blocks are its blocks.
+// With `locator`, the straight interior block edges, interior face centres and block centres are
+// tested to lie in the part: one that leaves it (a block across a hole or an arch opening) is a
+// conformity problem. Cost of that test: O(#blocks log #T).
 Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
                                         const BoundaryProjector& projector, const DualStructure& dual,
-                                        const BlockTopology& topology, const BlockOptions& options = {});
+                                        const BlockTopology& topology, const BlockOptions& options = {},
+                                        const TetLocator* locator = nullptr);
 
 // Scaled Jacobian at the 8 corners of a hex (VTK order): min over corners of det(e1,e2,e3)/(|e1||e2||e3|).
 double hex_min_scaled_jacobian(const std::array<Vec3, 8>& corners);

@@ -162,7 +162,7 @@ std::string octant_advice(const NodeFrame& f, const std::vector<SheetRef>& sheet
   for (int i = 0; i < 3; ++i)
     for (int j = i + 1; j < 3; ++j) {
       const double a = angle_deg(f.normal[i], f.normal[j]);
-      if (a < 45 && a < closest) {
+      if (a < 25 && a < closest) {
         closest = a;
         why = fmt::format("sheets {} and {} meet at {:.0f} deg there and run side by side rather than cross; move one "
                           "of them or remove it",
@@ -236,6 +236,11 @@ std::variant<TopologyBlock, Violation> node_block(const TetMesh& mesh, const std
       for (int j = i + 1; j < 3; ++j)
         if (pair.empty() && angle_deg(f.normal[i], f.normal[j]) <= f.crossing_angle_deg + 1e-9)
           pair = fmt::format("sheets {} and {}", f.sheets[i], f.sheets[j]);
+    if (f.crossing_angle_deg < 2)
+      return node_violation(n, node,
+                            fmt::format("{} run parallel ({:.1f} deg) about an edge apart and do not cross: move them "
+                                        "apart (or load a finer mesh), or remove one",
+                                        pair, f.crossing_angle_deg));
     return node_violation(n, node,
                           fmt::format("{} cross at {:.1f} deg (less than {:.0f}): the block there would be flat; move one "
                                       "of them so that they cross more steeply, or remove one",

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "dualblock/session/session.h"
 
@@ -425,9 +426,20 @@ nlohmann::json hex_report(const HexStage& hex) {
   // Covering: the hexes fill the part (the volume they cover, chord slivers of curved surfaces put
   // back, within kCoverTolerance of the tets').
   const double ratio = hex.part_volume > 0 ? hex.covered_volume / hex.part_volume : 0.0;
-  const bool covering = std::abs(ratio - 1.0) <= kCoverTolerance;
+  // Folded hexes overlap and their signed volumes cancel: coverage is not known then.
+  const bool covering = std::abs(ratio - 1.0) <= kCoverTolerance && q.inverted == 0;
   nlohmann::json problems = nlohmann::json::array();
-  if (!covering)
+  if (q.inverted > 0) {
+    std::vector<std::uint32_t> folded;
+    for (std::size_t b = 0; b < per_block.size(); ++b)
+      if (per_block[b].inverted > 0) folded.push_back(static_cast<std::uint32_t>(b));
+    problems.push_back(fmt::format("{} of {} hexes are inverted (min scaled Jacobian {:.3g}), in block{} {}: the mesh "
+                                   "folds there, so it is no mesh for a solver and its coverage is unknown; see hex.worst "
+                                   "for where",
+                                   q.inverted, hex.mesh.hexes.size(), q.min_scaled_jacobian, folded.size() > 1 ? "s" : "",
+                                   fmt::join(folded, ", ")));
+  }
+  if (std::abs(ratio - 1.0) > kCoverTolerance)
     problems.push_back(fmt::format("the hex mesh covers {:.6g}, {:.2f}% {} the part's tet volume {:.6g} (tolerance {:.0f}%): "
                                    "{}",
                                    hex.covered_volume, 100 * std::abs(ratio - 1.0), ratio < 1 ? "below" : "above",

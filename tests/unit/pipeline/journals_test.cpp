@@ -225,12 +225,12 @@ TEST(Journals, SheetsSideBySideAreNamedByCheckAndBlocks) {
   for (const json& v : validity.at("violations")) {
     EXPECT_EQ(v.at("rule"), 9) << v.at("message");
     const std::string message = v.at("message");
-    if (message.find("sheets 1 and 4 cross at 0.0 deg") != std::string::npos) ++named;
+    if (message.find("sheets 1 and 4 run parallel (0.0 deg)") != std::string::npos) ++named;
   }
   EXPECT_GE(named, 1u);
   const Status blocks = session.execute({{"cmd", "blocks"}}, dir);
   ASSERT_FALSE(blocks.ok());
-  EXPECT_NE(blocks.error().message.find("sheets 1 and 4 cross at 0.0 deg"), std::string::npos) << blocks.error().message;
+  EXPECT_NE(blocks.error().message.find("sheets 1 and 4 run parallel (0.0 deg)"), std::string::npos) << blocks.error().message;
 }
 
 

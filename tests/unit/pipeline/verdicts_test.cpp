@@ -82,7 +82,8 @@ json hex_and_verdict(Session& session, const json& fields, const TempDir& dir, V
   // Verdict splits a hex with warped faces otherwise: the two volumes agree to the warp.
   EXPECT_NEAR(verdict.volume, h.at("volume").get<double>(), 3e-3 * std::abs(verdict.volume));
   EXPECT_EQ(verdict.inverted, h.at("inverted").get<std::size_t>());
-  const bool covering = std::abs(h.at("volume_ratio").get<double>() - 1.0) <= 0.01;
+  // Folded hexes cancel each other's volume: no coverage verdict with inverted hexes.
+  const bool covering = std::abs(h.at("volume_ratio").get<double>() - 1.0) <= 0.01 && verdict.inverted == 0;
   EXPECT_EQ(h.at("covering").get<bool>(), covering);
   EXPECT_EQ(h.at("problems").empty(), covering);
   if (expect_covering) EXPECT_TRUE(covering) << h.at("problems").dump();
@@ -265,6 +266,57 @@ TEST(Verdicts, NotchBoxPicksAgreeAtTwoTetCounts) {
     }
   }
   EXPECT_GT(built + refused, 0u);
+}
+
+TEST(Verdicts, BridgeArchBlocksAreCheckedAgainstTheOpening) {
+  // MAMBO-like bridge (hexme s09o): a deck over an arch. With an arch layer and only the x 5 sheet
+  // across it, two corners of one block are 2e-9 apart (degenerate, not conforming); with radial plane
+  // sheets instead, two blocks span the arch opening from foot to crown (their centres lie in the
+  // opening: not conforming). Both once passed as conforming and gave folded hexes with "covering"
+  // true. With radial field sheets and x 5: 8 conforming blocks, a covering mesh without inverted hexes.
+  const auto model = std::filesystem::path(DUALBLOCK_SHARED_DIR) / "models" / "hexme" / "s09o_bridge.step";
+  ASSERT_TRUE(std::filesystem::exists(model)) << model;
+  const std::vector<json> common = {{{"cmd", "load"}, {"path", model.string()}, {"tets", 30000}},
+                                    {{"cmd", "frame"}},
+                                    {{"cmd", "sheet"}, {"at", {5, 2.5, 4}}, {"dir", {0, 1, 0}}},
+                                    {{"cmd", "boundary_sheet"}, {"at", {5, 2.5, 2.5}}},
+                                    {{"cmd", "sheet"}, {"at", {1.25, 2.5, 1}}, {"dir", {1, 0, 0}}},
+                                    {{"cmd", "sheet"}, {"at", {8.75, 2.5, 1}}, {"dir", {1, 0, 0}}},
+                                    {{"cmd", "sheet"}, {"at", {5, 2.5, 4}}, {"dir", {0, 0, 1}}}};
+  Session session;
+  run_all(session, common, kModels);
+  const std::uint32_t last = session.sheets().back().id;
+  auto problems_after = [&](const std::vector<json>& extra) {
+    run_all(session, extra, kModels);
+    EXPECT_TRUE(check_and_blocks_agree(session, kModels));
+    const json b = session.report().at("blocks");
+    EXPECT_FALSE(session.execute({{"cmd", "hex"}}, kModels).ok());
+    while (session.sheets().back().id > last)
+      EXPECT_TRUE(session.execute({{"cmd", "remove_sheet"}, {"id", session.sheets().back().id}}, kModels).ok());
+    return b;
+  };
+  const json collapsed = problems_after({{{"cmd", "sheet"}, {"at", {5, 2.5, 4}}, {"dir", {1, 0, 0}}}});
+  EXPECT_EQ(collapsed.at("conforming"), false);
+  EXPECT_NE(collapsed.at("problems").dump().find("is degenerate"), std::string::npos) << collapsed.at("problems");
+  const json spanning = problems_after({{{"cmd", "plane_sheet"}, {"at", {2.73, 2.5, 1.31}}, {"normal", {0.5, 0, 0.866}}},
+                                        {{"cmd", "plane_sheet"}, {"at", {7.27, 2.5, 1.31}}, {"normal", {-0.5, 0, 0.866}}}});
+  EXPECT_EQ(spanning.at("conforming"), false);
+  EXPECT_NE(spanning.at("problems").dump().find("outside the part"), std::string::npos) << spanning.at("problems");
+
+  run_all(session,
+          {{{"cmd", "sheet"}, {"at", {5, 2.5, 4}}, {"dir", {1, 0, 0}}},
+           {{"cmd", "sheet"}, {"at", {2.73, 2.5, 1.31}}, {"dir", {0.5, 0, 0.866}}},
+           {{"cmd", "sheet"}, {"at", {7.27, 2.5, 1.31}}, {"dir", {-0.5, 0, 0.866}}}},
+          kModels);
+  ASSERT_TRUE(check_and_blocks_agree(session, kModels));
+  const json b = session.report().at("blocks");
+  EXPECT_EQ(b.at("count"), 8);
+  EXPECT_EQ(b.at("conforming"), true) << b.at("problems");
+  TempDir dir;
+  Verdict v;
+  hex_and_verdict(session, {{"cells", 8}}, dir, v);
+  EXPECT_EQ(v.hexahedra, 8u * 512u);
+  EXPECT_EQ(v.inverted, 0u);
 }
 
 }  // namespace
