@@ -371,7 +371,8 @@ TEST_F(DemoApi, OneCommandAtATime) {
   EXPECT_EQ(refused.status, 409);
   EXPECT_TRUE(body_of(refused)["busy"]);
   EXPECT_NE(error_of(refused).find("load"), std::string::npos) << refused.body;
-  EXPECT_EQ(refused_read.status, 409);
+  // A read waits up to 2 s for the command (ServerRobust.ReadsWaitForAShortCommand pins both cases).
+  EXPECT_TRUE(refused_read.status == 409 || refused_read.status == 200) << refused_read.status;
   // Back to the small model for the others.
   EXPECT_EQ(post(api(), "/api/undo").status, 200);
 }
