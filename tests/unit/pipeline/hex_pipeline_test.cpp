@@ -120,7 +120,8 @@ TEST(HexPipeline, HexNeedsBlocksAndExportNeedsAHexMesh) {
   EXPECT_NE(no_hex.error().message.find("no hex mesh (run 'hex' first)"), std::string::npos) << no_hex.error().message;
   auto no_frame = session.execute(json{{"cmd", "hex"}, {"cells", 2}}, dir.path());
   ASSERT_FALSE(no_frame.ok());
-  EXPECT_NE(no_frame.error().message.find("no frame field"), std::string::npos) << no_frame.error().message;
+  // Before any load the missing model is named first (issue 16).
+  EXPECT_NE(no_frame.error().message.find("no model is loaded"), std::string::npos) << no_frame.error().message;
   auto both = session.execute(json{{"cmd", "hex"}, {"cells", 2}, {"size", 0.1}}, dir.path());
   ASSERT_FALSE(both.ok());
   auto bad_vtk = session.execute(json{{"cmd", "export"}, {"path", "mesh.vtk"}}, dir.path());
