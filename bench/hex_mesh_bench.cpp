@@ -1,14 +1,23 @@
-// Hex meshing benchmark (issue 6, "Meshing"): generation time and hexes/s for about 1M hexes.
-// Usage: bench_hex [JOURNAL] [CELLS]   (default: tests/e2e/cube_6_sheets.jsonl, 8 blocks, 50 cells
-// per block edge = 1,000,000 hexes). The journal runs through a Session (CAD projection as the
-// CLI would use it); its own time is not counted.
+// Hex meshing benchmark (issues 6 and 15): generation and optimisation time, and the quality before
+// and after the optimisation, as a table.
+// Usage: bench_hex [--hexes N] [--cells N] [JOURNAL...]
+// Default: the 8-block cube (tests/e2e/cube_6_sheets.jsonl), MAMBO S7 and S40 (tests/e2e/mambo) at
+// about N = 1,000,000 hexes: the same count on every block edge, round(cbrt(N / blocks)), or --cells.
+// Each journal runs once through a Session (CAD projection as the CLI uses it; its time is not
+// counted). "generate" is generate_hex_mesh without optimisation or smoothing; "optimise" is
+// optimise_hex_mesh on that mesh; "smooth" the guarded smoothing after it (the `hex` command's
+// default does all three); then the VTU write of the result.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "dualblock/hex/generate_hex_mesh.h"
 #include "dualblock/hex/hex_quality.h"
+#include "dualblock/hex/optimise_hex_mesh.h"
+#include "dualblock/hex/smooth_hex_mesh.h"
 #include "dualblock/io/export_hex_mesh.h"
 #include "dualblock/session/session.h"
 
@@ -18,65 +27,91 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
-}  // namespace
 
-int main(int argc, char** argv) {
-  std::string journal = std::string(DUALBLOCK_SOURCE_DIR) + "/tests/e2e/cube_6_sheets.jsonl";
-  std::uint32_t cells = 50;
-  if (argc > 1) journal = argv[1];
-  if (argc > 2) cells = static_cast<std::uint32_t>(std::stoul(argv[2]));
-
+int bench_one(const std::string& journal, double target_hexes, std::uint32_t fixed_cells) {
   Session session;
   const JournalRunResult run = run_journal(session, journal);
   if (!run.status.ok() || session.blocks() == nullptr) {
-    std::fprintf(stderr, "error: %s\n", run.status.ok() ? "the journal made no blocks" : run.status.error().message.c_str());
+    std::fprintf(stderr, "error: %s: %s\n", journal.c_str(),
+                 run.status.ok() ? "the journal made no blocks" : run.status.error().message.c_str());
     return 3;
   }
   const Model& model = *session.model();
   const BlockStructure& blocks = session.blocks()->blocks;
   const BoundaryProjector projector(model.mesh, model.geometry);
-  std::printf("journal: %s (%zu tets, %zu blocks, cad %s)\n", journal.c_str(), model.mesh.num_tets(), blocks.blocks.size(),
-              model.geometry.cad ? "yes" : "no");
-
   HexMeshOptions options;
-  options.cells = cells;
-  for (bool smooth : {false, true}) {
-    options.smooth = smooth;
-    const auto start = std::chrono::steady_clock::now();
-    auto mesh = generate_hex_mesh(model.mesh, model.geometry, projector, blocks, options);
-    const double t = seconds_since(start);
-    if (!mesh) {
-      std::fprintf(stderr, "error: %s\n", mesh.error().message.c_str());
-      return 4;
-    }
-    std::printf("generate (cells %u, smoothing %s): %zu hexes, %zu nodes, %zu boundary quads in %.3f s = %.3g hexes/s\n", cells,
-                smooth ? "on, 5 passes" : "off", mesh->hexes.size(), mesh->points.size(), mesh->boundary.size(), t,
-                mesh->hexes.size() / t);
-    if (!smooth) {
-      const auto qstart = std::chrono::steady_clock::now();
-      const HexQuality q = measure_hex_quality(*mesh, &projector);
-      std::printf("quality: %.3f s, min scaled Jacobian %.6f, mean %.6f, inverted %u, max boundary distance %.3g\n",
-                  seconds_since(qstart), q.min_scaled_jacobian, q.mean_scaled_jacobian, q.inverted, q.max_boundary_distance);
-    }
-    // Generated and exported (the issue's figure: at most 5 s for 1M hexes).
-    const auto qstart = std::chrono::steady_clock::now();
-    const HexQuality q = measure_hex_quality(*mesh, nullptr);
-    const double quality_s = seconds_since(qstart);
-    const std::string vtu = (std::filesystem::temp_directory_path() / "dualblock_bench_hex.vtu").string();
-    const auto wstart = std::chrono::steady_clock::now();
-    HexMeshExport data;
-    data.mesh = &*mesh;
-    data.scaled_jacobian = &q.scaled_jacobian;
-    data.geometry = &model.geometry;
-    if (auto ok = export_hex_mesh(vtu, data); !ok) {
-      std::fprintf(stderr, "error: %s\n", ok.error().message.c_str());
-      return 4;
-    }
-    const double write_s = seconds_since(wstart);
-    std::printf("  + scaled Jacobians %.3f s + VTU write %.3f s (%.1f MB): generated and exported in %.3f s (goal 5 s)\n",
-                quality_s, write_s, std::filesystem::file_size(vtu) / 1e6, t + quality_s + write_s);
-    std::filesystem::remove(vtu);
-    std::fflush(stdout);
+  options.cells = fixed_cells ? fixed_cells
+                              : static_cast<std::uint32_t>(std::max(1.0, std::round(std::cbrt(target_hexes / blocks.blocks.size()))));
+  options.optimise = false;
+  options.smooth = false;
+  auto start = std::chrono::steady_clock::now();
+  HexMeshPasses passes;
+  auto mesh = generate_hex_mesh(model.mesh, model.geometry, projector, blocks, options, {}, &passes);
+  const double generate_s = seconds_since(start);
+  if (!mesh) {
+    std::fprintf(stderr, "error: %s\n", mesh.error().message.c_str());
+    return 4;
   }
+  start = std::chrono::steady_clock::now();
+  auto report = optimise_hex_mesh(*mesh, projector);
+  const double optimise_s = seconds_since(start);
+  if (!report) {
+    std::fprintf(stderr, "error: %s\n", report.error().message.c_str());
+    return 4;
+  }
+  start = std::chrono::steady_clock::now();
+  auto smoothed = smooth_hex_mesh(*mesh, projector);
+  const double smooth_s = seconds_since(start);
+  if (!smoothed) {
+    std::fprintf(stderr, "error: %s\n", smoothed.error().message.c_str());
+    return 4;
+  }
+  const HexQuality q = measure_hex_quality(*mesh, &projector);
+  start = std::chrono::steady_clock::now();
+  const std::string vtu = (std::filesystem::temp_directory_path() / "dualblock_bench_hex.vtu").string();
+  HexMeshExport data;
+  data.mesh = &*mesh;
+  data.scaled_jacobian = &q.scaled_jacobian;
+  data.geometry = &model.geometry;
+  if (auto ok = export_hex_mesh(vtu, data); !ok) {
+    std::fprintf(stderr, "error: %s\n", ok.error().message.c_str());
+    return 4;
+  }
+  const double write_s = seconds_since(start);
+  std::filesystem::remove(vtu);
+  const std::string name = std::filesystem::path(journal).stem().string();
+  std::printf("| %s | %zu | %u | %zu | %.2f | %.2f | %.2f | %.2f | %u -> %u | %.3f -> %.3f | %.3f -> %.3f | %zu | %.2g |\n",
+              name.c_str(), blocks.blocks.size(), *options.cells, mesh->hexes.size(), generate_s, optimise_s, smooth_s, write_s,
+              report->inverted_before, q.inverted, report->min_scaled_jacobian_before, q.min_scaled_jacobian,
+              report->mean_scaled_jacobian_before, q.mean_scaled_jacobian, passes.block_angle_problems.size(),
+              q.max_boundary_distance);
+  std::fflush(stdout);
   return 0;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  double hexes = 1e6;
+  std::uint32_t cells = 0;
+  std::vector<std::string> journals;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--hexes" && i + 1 < argc) {
+      hexes = std::stod(argv[++i]);
+    } else if (a == "--cells" && i + 1 < argc) {
+      cells = static_cast<std::uint32_t>(std::stoul(argv[++i]));
+    } else {
+      journals.push_back(a);
+    }
+  }
+  if (journals.empty()) {
+    const std::string dir = std::string(DUALBLOCK_SOURCE_DIR) + "/tests/e2e/";
+    journals = {dir + "cube_6_sheets.jsonl", dir + "mambo/S7.jsonl", dir + "mambo/S40.jsonl"};
+  }
+  std::printf("| journal | blocks | cells | hexes | generate s | optimise s | smooth s | VTU s | inverted before -> after | "
+              "min SJ before -> after | mean SJ before -> after | flat block angles | max boundary distance |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  int status = 0;
+  for (const auto& j : journals) status = std::max(status, bench_one(j, hexes, cells));
+  return status;
 }

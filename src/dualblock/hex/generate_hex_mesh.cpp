@@ -9,6 +9,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "dualblock/hex/block_angles.h"
 #include "dualblock/hex/edge_counts.h"
 #include "dualblock/hex/smooth_hex_mesh.h"
 
@@ -153,7 +154,7 @@ std::uint32_t pow2_at_least(std::uint32_t n) {
 
 Expected<HexMesh> generate_hex_mesh(const TetMesh& /*mesh*/, const GeometryModel& geometry,
                                     const BoundaryProjector& projector, const BlockStructure& blocks,
-                                    const HexMeshOptions& options, const Callbacks& callbacks) {
+                                    const HexMeshOptions& options, const Callbacks& callbacks, HexMeshPasses* passes) {
   // --- Options and input checks (user data: errors, never asserts).
   if (options.size && options.cells)
     return Error{ErrorKind::usage, "hex mesh: give a cell size or a cell count, not both"};
@@ -203,6 +204,9 @@ Expected<HexMesh> generate_hex_mesh(const TetMesh& /*mesh*/, const GeometryModel
   for (std::uint32_t f = 0; f < blocks.faces.size(); ++f)
     if (!entity_ok(blocks.faces[f].on) || blocks.faces[f].on.dim < 2)
       return internal_error(fmt::format("hex mesh: block face {} is classified on a missing or wrong entity", f));
+
+  if (passes)
+    for (const auto& problem : find_flat_block_angles(blocks)) passes->block_angle_problems.push_back(problem.message);
 
   auto block_edges = block_edge_indices(blocks);
   if (!block_edges.ok()) return Error{block_edges.error().kind, "hex mesh: " + block_edges.error().message};
@@ -521,12 +525,24 @@ Expected<HexMesh> generate_hex_mesh(const TetMesh& /*mesh*/, const GeometryModel
     return std::make_pair(a.surface.value, a.hex) < std::make_pair(b.surface.value, b.hex);
   });
 
+  if (options.optimise) {
+    callbacks.report_progress("hex: optimising", 0.8);
+    auto report = optimise_hex_mesh(out, projector, options.optimisation, callbacks);
+    if (!report.ok()) return report.error();
+    callbacks.message(LogLevel::info,
+                      fmt::format("hex optimisation: {} region nodes, {} untangling iterations, {} quality sweeps; inverted {} -> {}, "
+                                  "min scaled Jacobian {:.4f} -> {:.4f}",
+                                  report->region_nodes, report->untangle_iterations, report->quality_sweeps, report->inverted_before,
+                                  report->inverted_after, report->min_scaled_jacobian_before, report->min_scaled_jacobian_after));
+    if (passes) passes->optimised = true, passes->optimisation = *report;
+  }
   if (options.smooth && options.smoothing_passes > 0) {
-    callbacks.report_progress("hex: smoothing", 0.8);
+    callbacks.report_progress("hex: smoothing", 0.9);
     SmoothOptions smooth;
     smooth.passes = options.smoothing_passes;
     auto report = smooth_hex_mesh(out, projector, smooth, callbacks);
     if (!report.ok()) return report.error();
+    if (passes) passes->smoothed = true, passes->smoothing = *report;
     callbacks.message(LogLevel::info, fmt::format("hex smoothing: {} passes, {} moves, min scaled Jacobian {:.4f} -> {:.4f}",
                                                   report->passes, report->moves, report->min_scaled_jacobian_before,
                                                   report->min_scaled_jacobian_after));

@@ -3,6 +3,8 @@
 // interpolation of block faces and volumes, projection of boundary nodes, optional smoothing.
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "dualblock/blocks/block_structure.h"
 #include "dualblock/core/error.h"
@@ -10,6 +12,8 @@
 #include "dualblock/geometry/geometry_model.h"
 #include "dualblock/geometry/projection.h"
 #include "dualblock/hex/hex_mesh.h"
+#include "dualblock/hex/optimise_hex_mesh.h"
+#include "dualblock/hex/smooth_hex_mesh.h"
 #include "dualblock/mesh/tet_mesh.h"
 
 namespace dualblock {
@@ -22,6 +26,9 @@ struct HexMeshOptions {
   std::optional<std::uint32_t> cells;
   bool smooth = true;
   int smoothing_passes = 5;
+  // Untangling and quality optimisation (optimise_hex_mesh), before the guarded smoothing.
+  bool optimise = true;
+  HexOptimiseOptions optimisation;
   std::uint64_t max_hexes = 200'000'000;  // refuse (an input error) larger meshes
 };
 
@@ -36,9 +43,21 @@ struct HexMeshOptions {
 // Errors: option errors (both size and cells, cells 0, size not positive, negative passes), an
 // empty or non-conforming block structure, a collapsed block or zero-length edge, an edge or face
 // whose entity cannot be projected on, a mesh over max_hexes; each names the block, face or edge.
-// Cost: O(#points) interpolation plus O(#boundary points) projections; smoothing as smooth_hex_mesh.
+// Cost: O(#points) interpolation plus O(#boundary points) projections; optimisation and smoothing
+// as optimise_hex_mesh and smooth_hex_mesh. `passes`, when given, receives their reports.
+// What ran after the interpolation, with its figures.
+struct HexMeshPasses {
+  // find_flat_block_angles: blocks that no optimisation can mesh validly (checked before meshing).
+  std::vector<std::string> block_angle_problems;
+  bool optimised = false;
+  HexOptimiseReport optimisation;
+  bool smoothed = false;
+  SmoothReport smoothing;
+};
+
 Expected<HexMesh> generate_hex_mesh(const TetMesh& mesh, const GeometryModel& geometry,
                                     const BoundaryProjector& projector, const BlockStructure& blocks,
-                                    const HexMeshOptions& options, const Callbacks& callbacks = {});
+                                    const HexMeshOptions& options, const Callbacks& callbacks = {},
+                                    HexMeshPasses* passes = nullptr);
 
 }  // namespace dualblock

@@ -350,6 +350,33 @@ std::string format_model_report(const nlohmann::json& r) {
   return out;
 }
 
+namespace {
+
+// Which passes ran after the interpolation and the figures before and after the optimisation.
+nlohmann::json optimisation_json(const HexMeshPasses& passes) {
+  const HexOptimiseReport& o = passes.optimisation;
+  nlohmann::json ran = nlohmann::json::array();
+  if (passes.optimised)
+    for (const auto& p : o.passes) ran.push_back(p);
+  if (passes.smoothed) ran.push_back("smooth");
+  nlohmann::json out = {{"passes", ran}, {"optimised", passes.optimised}, {"block_angle_problems", passes.block_angle_problems}};
+  if (passes.optimised)
+    out.update({{"region_nodes", o.region_nodes},
+                {"growths", o.growths},
+                {"untangle_iterations", o.untangle_iterations},
+                {"quality_sweeps", o.quality_sweeps},
+                {"moves", o.moves},
+                {"inverted_before", o.inverted_before},
+                {"inverted_after", o.inverted_after},
+                {"min_scaled_jacobian_before", o.min_scaled_jacobian_before},
+                {"min_scaled_jacobian_after", o.min_scaled_jacobian_after},
+                {"mean_scaled_jacobian_before", o.mean_scaled_jacobian_before},
+                {"mean_scaled_jacobian_after", o.mean_scaled_jacobian_after}});
+  return out;
+}
+
+}  // namespace
+
 nlohmann::json hex_report(const HexStage& hex) {
   const HexQuality& q = hex.quality;
   // The ten worst hexes, where they are: what to look at first (inverted ones included).
@@ -371,8 +398,8 @@ nlohmann::json hex_report(const HexStage& hex) {
   for (std::uint32_t c : q.histogram) counts.push_back(c);
   // Per block: which blocks hold the bad hexes.
   struct PerBlock {
-    std::uint32_t cells = 0, inverted = 0;
-    double min_sj = std::numeric_limits<double>::infinity();
+    std::uint32_t cells = 0, inverted = 0, counted = 0;
+    double min_sj = std::numeric_limits<double>::infinity(), sum_sj = 0;
   };
   std::vector<PerBlock> per_block(hex.mesh.blocks.size());
   for (std::size_t h = 0; h < hex.mesh.hexes.size(); ++h) {
@@ -381,11 +408,13 @@ nlohmann::json hex_report(const HexStage& hex) {
     ++per_block[b].cells;
     per_block[b].inverted += q.scaled_jacobian[h] <= 0;
     per_block[b].min_sj = std::min(per_block[b].min_sj, q.scaled_jacobian[h]);
+    if (q.scaled_jacobian[h] < kDegenerateScaledJacobian) ++per_block[b].counted, per_block[b].sum_sj += q.scaled_jacobian[h];
   }
   nlohmann::json block_quality = nlohmann::json::array();
   for (std::size_t b = 0; b < per_block.size(); ++b)
     block_quality.push_back({{"block", b}, {"cells", per_block[b].cells}, {"inverted", per_block[b].inverted},
-                             {"min_scaled_jacobian", per_block[b].cells ? per_block[b].min_sj : 0.0}});
+                             {"min_scaled_jacobian", per_block[b].cells ? per_block[b].min_sj : 0.0},
+                             {"mean_scaled_jacobian", per_block[b].counted ? per_block[b].sum_sj / per_block[b].counted : 0.0}});
   return {{"cells", hex.mesh.hexes.size()},
           {"nodes", hex.mesh.points.size()},
           {"blocks", hex.mesh.blocks.size()},
@@ -397,6 +426,7 @@ nlohmann::json hex_report(const HexStage& hex) {
           {"histogram", {{"bins", kQualityHistogramBins}, {"lo", -1.0}, {"hi", 1.0}, {"counts", counts}}},
           {"max_boundary_distance", q.max_boundary_distance},
           {"smoothed", hex.options.smooth},
+          {"optimisation", optimisation_json(hex.passes)},
           {"worst", worst},
           {"block_quality", block_quality}};
 }

@@ -298,14 +298,17 @@ Status Session::run_hex(const nlohmann::json& command) {
   if (command.contains("size")) options.size = command.at("size").get<double>();
   if (command.contains("cells")) options.cells = command.at("cells").get<std::uint32_t>();
   options.smooth = command.value("smooth", true);
+  options.optimise = command.value("optimise", true);
+  HexMeshPasses passes;
   const auto start = std::chrono::steady_clock::now();
   auto mesh = generate_hex_mesh(state_.model->mesh, state_.model->geometry, projector(), state_.blocks->blocks, options,
-                                options_.callbacks);
+                                options_.callbacks, &passes);
   if (!mesh) return Error{mesh.error().kind, "'hex': " + mesh.error().message};
   auto stage = std::make_shared<HexStage>();
   stage->mesh = std::move(*mesh);
   stage->quality = measure_hex_quality(stage->mesh, &projector());
   stage->options = options;
+  stage->passes = passes;
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   state_.hex = std::move(stage);
   return Ok{};

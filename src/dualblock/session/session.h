@@ -56,6 +56,7 @@ struct HexStage {
   HexMesh mesh;
   HexQuality quality;
   HexMeshOptions options;
+  HexMeshPasses passes;  // what ran after the interpolation
   double seconds = 0;
 };
 
