@@ -79,6 +79,8 @@ int bench_one(const std::string& journal, double target_hexes, std::uint32_t fix
   }
   const double write_s = seconds_since(start);
   std::filesystem::remove(vtu);
+  std::fprintf(stderr, "%s: region %zu nodes, %d growths, %d untangling iterations, %d quality sweeps, %zu moves\n", journal.c_str(),
+               report->region_nodes, report->growths, report->untangle_iterations, report->quality_sweeps, report->moves);
   const std::string name = std::filesystem::path(journal).stem().string();
   std::printf("| %s | %zu | %u | %zu | %.2f | %.2f | %.2f | %.2f | %u -> %u | %.3f -> %.3f | %.3f -> %.3f | %zu | %.2g |\n",
               name.c_str(), blocks.blocks.size(), *options.cells, mesh->hexes.size(), generate_s, optimise_s, smooth_s, write_s,

@@ -70,11 +70,11 @@ Target hex_target(const std::array<Vec3, 8>& p) {
   return l;
 }
 
-// Column scale of frame f along column k (the centre's axes sum four edges).
-double column_scale(const Target& l, int f, int k) {
-  if (f == 8) return 4.0 * l[k];
-  return l[edge_axis(f, kCornerEdges[f][k])];
-}
+// The hex axis of column k of frame f, and its weight (the centre's axes sum four edges).
+constexpr std::array<std::array<int, 3>, kFrames> kColumnAxis = {
+    {{0, 1, 2}, {1, 0, 2}, {0, 1, 2}, {1, 0, 2}, {1, 0, 2}, {0, 1, 2}, {1, 0, 2}, {0, 1, 2}, {0, 1, 2}}};
+
+double column_scale(const Target& l, int f, int k) { return (f == 8 ? 4.0 : 1.0) * l[kColumnAxis[f][k]]; }
 
 void frame_columns(const std::array<Vec3, 8>& p, int f, const Target& l, Vec3 t[3]) {
   if (f < 8) {
@@ -95,6 +95,9 @@ double chi(double d, double eps) { return 0.5 * (d + std::sqrt(eps * eps + d * d
 struct EnergyParams {
   double eps = 0;     // regulariser; 0: barrier
   double theta = 0.5; // volume weight
+  // Quality stage: a move may not lower the worst Verdict scaled Jacobian of the node's hexes
+  // unless that stays at or above this (the energy is a sum: it can trade the worst hex for the rest).
+  double guard = -kInfinity;
 };
 
 // The frame's energy; with `g` (the moved node's coefficients in the columns, scaled) also adds its
@@ -204,6 +207,19 @@ int free_directions(const Context& cx, std::uint32_t v, Eigen::Matrix3d& basis) 
   return 0;
 }
 
+// The smallest Verdict scaled Jacobian of v's hexes with v at x (degenerate ones lowest).
+double worst_incident(const Context& cx, std::uint32_t v, const Vec3& x) {
+  double worst = kInfinity;
+  for (const std::uint32_t* h = cx.hexes_of.begin(v); h != cx.hexes_of.end(v); ++h) {
+    std::array<Vec3, 8> p = cx.corners(*h);
+    for (int k = 0; k < 8; ++k)
+      if (cx.mesh.hexes[*h][k] == v) p[k] = x;
+    const double s = verdict_hex_scaled_jacobian(p);
+    worst = std::min(worst, s >= kDegenerateScaledJacobian ? -2.0 : s);
+  }
+  return worst;
+}
+
 bool project_node(const Context& cx, const Classification& on, Vec3& p) {
   if (on.dim != 1 && on.dim != 2) return true;
   const ProjectionResult r = on.dim == 1 ? cx.projector.project_on_curve(CurveId(on.id), p)
@@ -245,11 +261,12 @@ double move_node(Context& cx, std::uint32_t v, const EnergyParams& ep) {
   if (!(d.norm() <= 0.5 * shortest)) d *= 0.5 * shortest / d.norm();
   if (!d.allFinite()) return 0;
   const Classification on = cx.mesh.point_on[v];
+  const double floor = ep.guard > -kInfinity ? std::min(ep.guard, worst_incident(cx, v, x0)) : -kInfinity;
   double alpha = 1;
   for (int tries = 0; tries < 10; ++tries, alpha *= 0.5) {
     Vec3 x{x0[0] + alpha * d[0], x0[1] + alpha * d[1], x0[2] + alpha * d[2]};
     if (!project_node(cx, on, x)) return 0;
-    if (node_energy(cx, v, x, ep, nullptr, nullptr) < e0) {
+    if (node_energy(cx, v, x, ep, nullptr, nullptr) < e0 && (floor == -kInfinity || worst_incident(cx, v, x) >= floor)) {
       cx.mesh.points[v] = x;  // safe: nodes of one colour share no hex, no other task reads v
       return norm(x - x0) / shortest;
     }
@@ -300,6 +317,12 @@ std::size_t sweep(Context& cx, const std::vector<std::vector<std::uint32_t>>& cl
     for (const std::uint32_t* w = cx.neighbours.begin(v); w != cx.neighbours.end(v); ++w) active[*w] = movable[*w];
   }
   return moves;
+}
+
+std::size_t classes_size(const std::vector<std::vector<std::uint32_t>>& classes) {
+  std::size_t n = 0;
+  for (const auto& c : classes) n += c.size();
+  return n;
 }
 
 // The region: nodes of the hexes below the target quality, grown by `rings` layers of hexes.
@@ -369,6 +392,7 @@ void optimise_region(Context& cx, const std::vector<char>& movable, HexOptimiseR
     }
   }
   ep.eps = 0;
+  ep.guard = cx.options.target_quality;
   energy = region_energy(cx, hexes, ep).first;
   if (std::find(report.passes.begin(), report.passes.end(), "quality") == report.passes.end()) report.passes.push_back("quality");
   active = movable;
@@ -379,7 +403,7 @@ void optimise_region(Context& cx, const std::vector<char>& movable, HexOptimiseR
     const double e = region_energy(cx, hexes, ep).first;
     callbacks.report_progress("hex: optimising", double(s + 1) / cx.options.quality_sweeps);
     // With inverted frames left the energy is infinite: the sweeps still improve the valid part.
-    if (moves == 0 || (std::isfinite(e) && std::isfinite(energy) && energy - e < 1e-5 * energy)) break;
+    if (moves * 100 < classes_size(classes) || (std::isfinite(e) && std::isfinite(energy) && energy - e < 1e-4 * energy)) break;
     energy = e;
   }
 }
