@@ -274,6 +274,63 @@ double move_node(Context& cx, std::uint32_t v, const EnergyParams& ep) {
   return 0;
 }
 
+// Raises the worst Verdict scaled Jacobian around v by a pattern search in its free directions
+// (steps of 1/4, 1/16, 1/64 of its shortest edge, both ways): the energy's sum can leave the worst
+// hex of a region below what a single node can give it. Returns whether v moved.
+bool lift_worst(Context& cx, std::uint32_t v) {
+  Eigen::Matrix3d basis = Eigen::Matrix3d::Zero();
+  const int m = free_directions(cx, v, basis);
+  if (m == 0) return false;
+  const Vec3 x0 = cx.mesh.points[v];
+  double shortest = kInfinity;
+  for (const std::uint32_t* w = cx.neighbours.begin(v); w != cx.neighbours.end(v); ++w)
+    shortest = std::min(shortest, norm(cx.mesh.points[*w] - x0));
+  const Classification on = cx.mesh.point_on[v];
+  Vec3 best = x0;
+  double best_q = worst_incident(cx, v, x0);
+  for (double step : {0.25, 0.0625, 0.015625})
+    for (int k = 0; k < m; ++k)
+      for (double sign : {1.0, -1.0}) {
+        const Eigen::Vector3d d = sign * step * shortest * basis.col(k);
+        Vec3 x{best[0] + d[0], best[1] + d[1], best[2] + d[2]};
+        if (!project_node(cx, on, x)) continue;
+        const double q = worst_incident(cx, v, x);
+        if (q > best_q + 1e-9) best_q = q, best = x;
+      }
+  if (best == x0) return false;
+  cx.mesh.points[v] = best;  // safe: nodes of one colour share no hex
+  return true;
+}
+
+// Pattern-search sweeps over the nodes of the hexes below the target quality (`poor`, rechecked each sweep).
+std::size_t lift_worst_hexes(Context& cx, const std::vector<std::uint32_t>& poor, int sweeps) {
+  const HexMesh& mesh = cx.mesh;
+  std::size_t moves = 0;
+  for (int s = 0; s < sweeps; ++s) {
+    std::vector<char> nodes(mesh.points.size(), 0);
+    bool any = false;
+    for (std::uint32_t h : poor) {
+      const double q = verdict_hex_scaled_jacobian(cx.corners(h));
+      if (q < cx.options.target_quality)
+        for (std::uint32_t v : mesh.hexes[h]) nodes[v] = mesh.point_on[v].dim != 0, any = true;
+    }
+    if (!any) break;
+    std::size_t moved = 0;
+    for (const auto& cls : colour_classes(mesh, cx.hexes_of, nodes)) {
+      std::atomic<std::size_t> count{0};
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cls.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
+        std::size_t local = 0;
+        for (std::size_t i = r.begin(); i < r.end(); ++i) local += lift_worst(cx, cls[i]);
+        count += local;
+      });
+      moved += count;
+    }
+    moves += moved;
+    if (moved == 0) break;
+  }
+  return moves;
+}
+
 // Energy and smallest frame determinant over the hexes.
 // With `hex_dmin`, also each hex's smallest one (indexed as `hexes`).
 std::pair<double, double> region_energy(const Context& cx, const std::vector<std::uint32_t>& hexes, const EnergyParams& ep,
@@ -403,14 +460,14 @@ void optimise_region(Context& cx, const std::vector<char>& movable, HexOptimiseR
     const double e = region_energy(cx, hexes, ep).first;
     callbacks.report_progress("hex: optimising", double(s + 1) / cx.options.quality_sweeps);
     // With inverted frames left the energy is infinite: the sweeps still improve the valid part.
-    if (moves * 100 < classes_size(classes) || (std::isfinite(e) && std::isfinite(energy) && energy - e < 1e-4 * energy)) break;
+    if (moves * 20 < classes_size(classes) || (std::isfinite(e) && std::isfinite(energy) && energy - e < 1e-4 * energy)) break;
     energy = e;
   }
 }
 
 Status check_inputs(const HexMesh& mesh, const GeometryModel& geometry, const HexOptimiseOptions& options) {
   if (!(options.target_quality >= -1 && options.target_quality <= 1.5) || options.rings < 0 || options.max_growths < 0 ||
-      options.untangle_iterations < 0 || options.quality_sweeps < 0 || !(options.volume_weight >= 0 && options.volume_weight < 1))
+      options.untangle_iterations < 0 || options.quality_sweeps < 0 || options.lift_sweeps < 0 || !(options.volume_weight >= 0 && options.volume_weight < 1))
     return Error{ErrorKind::usage, "hex optimisation: an option is out of range (target_quality in [-1, 1.5], rings, growths, "
                                    "iterations and sweeps >= 0, volume_weight in [0, 1))"};
   if (mesh.point_on.size() != mesh.points.size())
@@ -473,6 +530,14 @@ Expected<HexOptimiseReport> optimise_hex_mesh(HexMesh& mesh, const BoundaryProje
       if (q.inverted == 0 || attempt == options.max_growths) break;
       ++report.growths;
       rings = std::max(1, 2 * rings);
+    }
+    std::vector<std::uint32_t> poor;
+    for (std::uint32_t h = 0; h < mesh.hexes.size(); ++h)
+      if (q.scaled_jacobian[h] > 0 && q.scaled_jacobian[h] < options.target_quality) poor.push_back(h);
+    if (!poor.empty() && options.lift_sweeps > 0) {
+      report.passes.push_back("lift");
+      report.moves += lift_worst_hexes(cx, poor, options.lift_sweeps);
+      q = measure_hex_quality(mesh, nullptr);
     }
   }
   report.inverted_after = q.inverted;

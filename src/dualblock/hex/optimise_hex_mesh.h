@@ -20,13 +20,14 @@ struct HexOptimiseOptions {
   // While hexes stay inverted, the rings are doubled and the region optimised again, this many times.
   int max_growths = 1;
   int untangle_iterations = 60;  // regulariser updates (one Gauss-Seidel sweep each) at most
-  int quality_sweeps = 30;        // barrier sweeps at most; they stop when the energy stalls
+  int quality_sweeps = 15;        // barrier sweeps at most; they stop when the energy stalls
+  int lift_sweeps = 50;           // pattern-search sweeps on the hexes left below target_quality
   // Weight of the volume term against the shape term (Garanzha et al.'s theta).
   double volume_weight = 0.5;
 };
 
 struct HexOptimiseReport {
-  std::vector<std::string> passes;  // what ran, in order: "untangle", "quality"
+  std::vector<std::string> passes;  // what ran, in order: "untangle", "quality", "lift"
   int growths = 0;                  // region growths after the first attempt
   int untangle_iterations = 0;      // over all attempts
   int quality_sweeps = 0;
@@ -46,7 +47,10 @@ struct HexOptimiseReport {
 // D = det T, chi(D, e) = (D + sqrt(e^2 + D^2)) / 2.
 // "untangle" (only when a frame is inverted): e is lowered after each sweep from the worst D and
 // the energy decrease (the paper's rule) until every frame is positive. "quality": e = 0, a barrier
-// infinite on inverted frames, so no sweep inverts a hex; sweeps stop when the energy stalls.
+// infinite on inverted frames, so no sweep inverts a hex; sweeps stop when the energy stalls; a move
+// may not lower the worst hex around the node below min(target_quality, its value before).
+// "lift": a pattern search per node of the hexes still below target_quality that only raises the
+// worst Verdict scaled Jacobian around the node (valid hexes stay valid).
 // Each node moves by a damped Newton step in its free directions: volume nodes in space, surface
 // nodes in their tangent plane then projected on their surface, curve nodes along the curve then
 // projected on it; nodes on geometric vertices stay. A move is kept only if the node's energy drops.
