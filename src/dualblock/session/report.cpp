@@ -1,6 +1,7 @@
 #include "dualblock/session/report.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include <fmt/format.h>
@@ -156,6 +157,13 @@ nlohmann::json frame_report(const FrameStage& stage) {
                 {"alignment_deg_mean", stage.metrics.alignment_deg_mean},
                 {"iterations", stage.metrics.iterations},
                 {"max_file_deviation_deg", stage.max_file_deviation_deg}};
+  // The sheets a second `frame` traced again from their picks: which now stop.
+  json retraced = json::array();
+  const auto status = [](SheetStatus s) { return s == SheetStatus::closed ? "closed" : "stopped"; };
+  for (const RetracedSheet& s : stage.retraced)
+    retraced.push_back({{"id", s.id}, {"status", status(s.status)}, {"was", status(s.was)}, {"tets", s.tets},
+                        {"tets_before", s.tets_before}});
+  r["frame"]["retraced"] = retraced;
   const SingularityGraph& g = stage.singularities;
   json lines = json::array();
   for (const SingularLine& line : g.lines) {
@@ -204,7 +212,16 @@ nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets) {
     // Where the sheet went: a sheet picked in one region may follow the field far from it.
     const Vec3& a = s.sheet->start_point;
     const Vec3& n = s.sheet->start_normal;
-    list.back()["start"] = {{"at", {a[0], a[1], a[2]}}, {"normal", {n[0], n[1], n[2]}}};
+    const Vec3& d = s.sheet->start_direction;
+    // axis: the frame axis taken (the plane's normal for a plane sheet); angle_deg: its angle to the
+    // requested direction, next_angle_deg: that of the next closest axis (close to angle_deg: ambiguous).
+    list.back()["start"] = {{"at", {a[0], a[1], a[2]}},
+                            {"normal", {n[0], n[1], n[2]}},
+                            {"axis", {n[0], n[1], n[2]}},
+                            {"dir", {d[0], d[1], d[2]}},
+                            {"angle_deg", s.sheet->start_angle_deg},
+                            {"next_angle_deg", s.sheet->start_next_angle_deg}};
+    list.back()["warnings"] = s.sheet->warnings;
     if (!s.sheet->cuts.empty()) {
       Vec3 lo = s.sheet->cuts.front().point, hi = lo;
       for (const EdgeCut& c : s.sheet->cuts)
@@ -247,7 +264,14 @@ nlohmann::json validity_report(const CheckStage& check) {
     for (const EntityRef& e : w.entities) entities.push_back({{"kind", e.kind}, {"id", e.id}});
     warnings.push_back({{"message", w.message}, {"entities", entities}, {"at", {w.at[0], w.at[1], w.at[2]}}});
   }
+  // Zones that are a corner of no block: regions the blocks would leave out of the mesh.
+  json uncovered = json::array();
+  for (std::uint32_t z : check.validity.topology.uncovered_zones) {
+    const DualZone& zone = check.dual.zones[z];
+    uncovered.push_back({{"zone", z}, {"tets", zone.tets.size()}, {"at", {zone.inside[0], zone.inside[1], zone.inside[2]}}});
+  }
   return {{"valid", check.validity.valid},
+          {"uncovered", uncovered},
           {"dual_zones", check.dual.zones.size()},
           {"dual_nodes", check.validity.dual_nodes},
           {"violations", violations},
@@ -346,6 +370,15 @@ std::string format_model_report(const nlohmann::json& r) {
                        b.at("conforming").get<bool>() ? "conforming" : "NOT conforming");
     for (const auto& problem : b.at("problems")) out += "  problem       " + problem.get<std::string>() + "\n";
   }
+  if (r.contains("hex")) {
+    const auto& h = r.at("hex");
+    out += fmt::format("hex mesh        {} hexes, scaled Jacobian min {:.3f} mean {:.3f}, {} inverted, covers {:.2f}% of the "
+                       "part: {}\n",
+                       h.at("cells").get<std::size_t>(), h.at("min_scaled_jacobian").get<double>(),
+                       h.at("mean_scaled_jacobian").get<double>(), h.at("inverted").get<std::size_t>(),
+                       100 * h.at("volume_ratio").get<double>(), h.at("covering").get<bool>() ? "covering" : "NOT covering");
+    for (const auto& problem : h.at("problems")) out += "  problem       " + problem.get<std::string>() + "\n";
+  }
   for (const auto& w : r.at("warnings")) out += "warning         " + w.get<std::string>() + "\n";
   return out;
 }
@@ -376,6 +409,9 @@ nlohmann::json optimisation_json(const HexMeshPasses& passes) {
 }
 
 }  // namespace
+
+// The hex volume may differ from the tet volume by this fraction (both facet the same CAD surfaces).
+constexpr double kCoverTolerance = 0.01;
 
 nlohmann::json hex_report(const HexStage& hex) {
   const HexQuality& q = hex.quality;
@@ -415,8 +451,26 @@ nlohmann::json hex_report(const HexStage& hex) {
     block_quality.push_back({{"block", b}, {"cells", per_block[b].cells}, {"inverted", per_block[b].inverted},
                              {"min_scaled_jacobian", per_block[b].cells ? per_block[b].min_sj : 0.0},
                              {"mean_scaled_jacobian", per_block[b].counted ? per_block[b].sum_sj / per_block[b].counted : 0.0}});
+  // Covering: the hexes fill the part (the volume they cover, chord slivers of curved surfaces put
+  // back, within kCoverTolerance of the tets').
+  const double ratio = hex.part_volume > 0 ? hex.covered_volume / hex.part_volume : 0.0;
+  const bool covering = std::abs(ratio - 1.0) <= kCoverTolerance;
+  nlohmann::json problems = nlohmann::json::array();
+  if (!covering)
+    problems.push_back(fmt::format("the hex mesh covers {:.6g}, {:.2f}% {} the part's tet volume {:.6g} (tolerance {:.0f}%): "
+                                   "{}",
+                                   hex.covered_volume, 100 * std::abs(ratio - 1.0), ratio < 1 ? "below" : "above",
+                                   hex.part_volume, 100 * kCoverTolerance,
+                                   ratio < 1 ? "part of the part is not meshed, or block faces cut across its features"
+                                             : "hexes overlap or bulge out of the part"));
   return {{"cells", hex.mesh.hexes.size()},
           {"nodes", hex.mesh.points.size()},
+          {"volume", hex.volume},
+          {"covered_volume", hex.covered_volume},
+          {"part_volume", hex.part_volume},
+          {"volume_ratio", ratio},
+          {"covering", covering},
+          {"problems", problems},
           {"blocks", hex.mesh.blocks.size()},
           {"boundary_quads", hex.mesh.boundary.size()},
           {"min_scaled_jacobian", q.min_scaled_jacobian},
