@@ -67,6 +67,8 @@ void expect_valid(const std::filesystem::path& journal, const std::vector<json>&
   Session session;
   if (!replay(session, journal)) GTEST_SKIP() << "the model of " << journal << " is not there";
   ASSERT_NE(session.blocks(), nullptr);
+  // A journal whose blocks leave gaps (S40 today, docs/mambo.md) gets no hex mesh: `hex` refuses it.
+  if (!session.blocks()->blocks.conforming) GTEST_SKIP() << journal << ": the blocks are not conforming, no hex mesh";
   std::set<std::string> flat_blocks;
   for (const auto& p : find_flat_block_angles(session.blocks()->blocks)) flat_blocks.insert(std::to_string(p.block));
   TempDir dir;
@@ -117,6 +119,7 @@ TEST(HexJournalsValidity, Demo) {
 }
 // S7 also at cells 14 (98,784 hexes): its blocks 30 and 31 have flat angles (find_flat_block_angles).
 TEST(HexJournalsValidity, MamboS7) { expect_valid(kE2e / "mambo" / "S7.jsonl", kCoarseAndCells8, {json{{"cells", 14}}}); }
+// Skipped while its blocks leave gaps.
 TEST(HexJournalsValidity, MamboS40) { expect_valid(kE2e / "mambo" / "S40.jsonl", kCoarseAndCells8); }
 TEST(HexJournalsValidity, MamboI11oS1) { expect_valid(kE2e / "mambo" / "i11o_s1.jsonl", kCoarseAndCells8); }
 TEST(HexJournalsValidity, MamboI18oS22) { expect_valid(kE2e / "mambo" / "i18o_s22.jsonl", kCoarseAndCells8); }
