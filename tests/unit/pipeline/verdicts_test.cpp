@@ -79,8 +79,10 @@ json hex_and_verdict(Session& session, const json& fields, const TempDir& dir, V
   const json h = session.report().at("hex");
   verdict = verdict_of(session, dir);
   EXPECT_EQ(verdict.hexahedra, h.at("cells").get<std::size_t>());
-  // Verdict splits a hex with warped faces otherwise: the two volumes agree to the warp.
-  EXPECT_NEAR(verdict.volume, h.at("volume").get<double>(), 3e-3 * std::abs(verdict.volume));
+  // Verdict splits a hex with warped faces otherwise: the two volumes agree to the warp (larger where
+  // the optimiser untangled a mesh whose blocks cut across the part's features: NOT covering).
+  const double warp = h.at("covering").get<bool>() ? 3e-3 : 1e-2;
+  EXPECT_NEAR(verdict.volume, h.at("volume").get<double>(), warp * std::abs(verdict.volume));
   EXPECT_EQ(verdict.inverted, h.at("inverted").get<std::size_t>());
   const bool covering = std::abs(h.at("volume_ratio").get<double>() - 1.0) <= 0.01;
   EXPECT_EQ(h.at("covering").get<bool>(), covering);
