@@ -365,9 +365,11 @@ Status Session::run_hex(const nlohmann::json& command) {
   }
   if (command.contains("cells")) options.cells = command.at("cells").get<std::uint32_t>();
   options.smooth = command.value("smooth", true);
+  options.optimise = command.value("optimise", true);
+  HexMeshPasses passes;
   const auto start = std::chrono::steady_clock::now();
   auto mesh = generate_hex_mesh(state_.model->mesh, state_.model->geometry, projector(), state_.blocks->blocks, options,
-                                options_.callbacks);
+                                options_.callbacks, &passes);
   if (!mesh) return Error{mesh.error().kind, "'hex': " + mesh.error().message};
   auto stage = std::make_shared<HexStage>();
   stage->mesh = std::move(*mesh);
@@ -376,6 +378,7 @@ Status Session::run_hex(const nlohmann::json& command) {
   stage->covered_volume = hex_mesh_volume_to_facets(stage->mesh, projector());
   for (std::size_t t = 0; t < state_.model->mesh.num_tets(); ++t) stage->part_volume += state_.model->mesh.tet_volume(TetId(t));
   stage->options = options;
+  stage->passes = passes;
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   state_.hex = std::move(stage);
   return Ok{};

@@ -66,6 +66,7 @@ struct HexStage {
   HexMesh mesh;
   HexQuality quality;
   HexMeshOptions options;
+  HexMeshPasses passes;  // what ran after the interpolation
   double volume = 0;          // of the hexes (hex_mesh_volume)
   double covered_volume = 0;  // of the part the hexes cover (hex_mesh_volume_to_facets)
   double part_volume = 0;  // of the part's tets: the mesh covers the part when the two agree
