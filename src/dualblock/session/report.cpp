@@ -370,6 +370,8 @@ std::string format_model_report(const nlohmann::json& r) {
                        b.at("boundary_faces").get<std::size_t>(), b.at("min_corner_jacobian").get<double>(),
                        b.at("conforming").get<bool>() ? "conforming" : "NOT conforming");
     for (const auto& problem : b.at("problems")) out += "  problem       " + problem.get<std::string>() + "\n";
+    if (b.contains("angle_problems"))
+      for (const auto& problem : b.at("angle_problems")) out += "  flat angle    " + problem.get<std::string>() + "\n";
   }
   if (r.contains("hex")) {
     const auto& h = r.at("hex");

@@ -1,13 +1,13 @@
 #include "dualblock/session/session.h"
 
-#include "dualblock/hex/hex_volume.h"
-
 #include <algorithm>
 #include <chrono>
 #include <sstream>
 
 #include <fmt/format.h>
 
+#include "dualblock/hex/block_angles.h"
+#include "dualblock/hex/hex_volume.h"
 #include "dualblock/io/atomic_write.h"
 #include "dualblock/io/export_hex_mesh.h"
 #include "dualblock/io/vtk_writer.h"
@@ -316,6 +316,7 @@ Status Session::run_blocks() {
   if (!blocks) return blocks.error();
   auto stage = std::make_shared<BlockStage>();
   stage->blocks = std::move(*blocks);
+  for (const BlockAngleProblem& problem : find_flat_block_angles(stage->blocks)) stage->angle_problems.push_back(problem.message);
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   state_.blocks = std::move(stage);
   state_.hex.reset();
@@ -411,6 +412,7 @@ nlohmann::json Session::report() const {
     r["blocks"] = blocks_report(state_.blocks->blocks);
     // Blocks exist only when every zone is a block corner: what check found is the blocks' coverage.
     r["blocks"]["uncovered"] = state_.check ? r["validity"]["uncovered"] : nlohmann::json::array();
+    r["blocks"]["angle_problems"] = state_.blocks->angle_problems;
     r["timings_s"]["blocks"] = state_.blocks->seconds;
   }
   if (state_.hex) {

@@ -58,6 +58,9 @@ struct CheckStage {
 
 struct BlockStage {
   BlockStructure blocks;
+  // Blocks whose angle at a boundary edge or corner is 180 degrees or more (find_flat_block_angles):
+  // no mesh of them is good at any resolution; the sheets there must change.
+  std::vector<std::string> angle_problems;
   double seconds = 0;
 };
 
