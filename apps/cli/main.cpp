@@ -311,11 +311,6 @@ int run_demo(const std::string& out_dir, const CommonOptions& common) {
     return kExitOk;
   }
   std::cout << format_model_report(report);
-  const auto& hex = report.at("hex");
-  std::cout << fmt::format("\nhex mesh        {} hexes, {} nodes, scaled Jacobian min {:.3f} mean {:.3f}, {} inverted\n",
-                           hex.at("cells").get<std::size_t>(), hex.at("nodes").get<std::size_t>(),
-                           hex.at("min_scaled_jacobian").get<double>(), hex.at("mean_scaled_jacobian").get<double>(),
-                           hex.at("inverted").get<std::size_t>());
   std::cout << "\nwritten in " << out.string() << "/:\n"
             << "  part.vtu part.msh part.cgns   the hex mesh (ParaView, gmsh, CFD solvers)\n"
             << "  blocks.vtk zones.vtk sheets.vtk   blocks, dual zones, sheets (ParaView)\n"

@@ -182,7 +182,10 @@ TEST(SharedModels, MshRoundTripKeepsTheEntities) {
   // gmsh writes the .msh files as a side effect of reading the script, in the current folder.
   const auto cwd = std::filesystem::current_path();
   std::filesystem::current_path(dir.path());
-  auto from_script = load_model(geo, LoadOptions{});
+  // The script saves files: a .geo may do that only when trusted.
+  LoadOptions trusted;
+  trusted.trust_geo = true;
+  auto from_script = load_model(geo, trusted);
   std::filesystem::current_path(cwd);
   ASSERT_TRUE(from_script.ok()) << from_script.error().message;
   for (const char* name : {"cube41.msh", "cube22.msh"}) {
