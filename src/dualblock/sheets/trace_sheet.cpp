@@ -419,11 +419,14 @@ void Engine::process(const Candidate& cand, std::uint32_t wave) {
       plane_mode = true;  // the frame is not interpolable here: carry the normal across unchanged
     } else {
       const double angle = std::acos(std::clamp(c, 0.0, 1.0)) * 180.0 / std::numbers::pi;
+      // A boundary sheet has no axis to choose: its distance to the surface is what moves it.
       const char* advice = fixed_normal_
                                ? "the plane runs along the line; move the plane beside the line, or turn its normal "
                                  "towards the line (a sheet crosses a line it is normal to)"
-                               : "the sheet runs along the line; move the pick so it passes beside the line, or take "
-                                 "the axis along the line (a sheet crosses a line it is normal to)";
+                           : layer_ ? "the layer runs along the line; give the boundary sheet an 'offset' that passes "
+                                      "between the line and the surface or beyond the line, or load a finer mesh"
+                                    : "the sheet runs along the line; move the pick so it passes beside the line, or "
+                                      "take the axis along the line (a sheet crosses a line it is normal to)";
       add_stop(SheetStop::Reason::singular_line, t, l,
                fmt::format("front stopped at singular line {} (tet {} {}): {} normal {:.1f} deg from the line, "
                            "more than {:.1f}: {}",
