@@ -122,7 +122,7 @@ TEST(GeoSafety, RefusesWhatRunsCodeOrReachesOut) {
   EXPECT_TRUE(geo(dir, "// SystemCall \"x\";\n/* Exit; */\nPrintf(\"System Exit\");\n").ok());
   for (const std::string bad :
        {"System \"rm -rf x\";", "SystemCall \"x\";", "NonBlockingSystemCall \"x\";", "Exit;", "OnelabRun(\"a\", \"b\");",
-        "Printf(\"x\") > \"/tmp/out\";", "Printf(\"x\") >> \"out\";", "Save \"out.msh\";", "Print \"x.png\";",
+        "Printf(\"x\") > \"out.txt\";", "Printf(\"x\") >> \"out\";", "Save \"out.msh\";", "Print \"x.png\";",
         "CreateDir \"d\";", "DeleteFile \"f\";", "x = GetEnv(\"HOME\");", "Solver.Executable0 = \"sh\";",
         "General.TextEditor = \"sh -c x\";", "Include StrCat(\"/etc\", \"/passwd\");", "Include \"/etc/passwd\";",
         "Merge \"../up.msh\";", "ShapeFromFile(\"/etc/hosts\");", "Plugin(Crack).Run;"}) {
