@@ -16,6 +16,7 @@
 
 #include <fmt/format.h>
 
+#include "dualblock/io/msh_precheck.h"
 #include "dualblock/io/text_scanner.h"
 
 namespace dualblock {
@@ -200,7 +201,7 @@ Status check_msh_header(const fs::path& file) {
   if (c != '$')
     return input_error(file.string() +
                        ": not a gmsh mesh file (a .msh starts with $MeshFormat); gmsh would run it as a script; refused");
-  return Ok{};
+  return check_msh_file_counts(file);
 }
 
 Status dry_run_geo(const fs::path& file, double seconds) {

@@ -17,7 +17,8 @@ namespace dualblock {
 // commands; pass --trust-geo if you trust it)". Cost: O(size of the file and what it includes).
 Status check_geo_script(const std::filesystem::path& file);
 
-// A .msh that does not start with '$' is parsed by gmsh as a .geo script: refused.
+// A .msh that does not start with '$' is parsed by gmsh as a .geo script: refused; so is one that
+// declares more than it holds (check_msh_file_counts, io/msh_precheck.h).
 Status check_msh_header(const std::filesystem::path& file);
 
 // Parses `file` with gmsh::merge in a forked child (gmsh must be initialised and locked by the
