@@ -25,10 +25,16 @@ if(TARGET test_server)
 endif()
 add_subdirectory(e2e/browser)
 
-# A short libFuzzer run of each target (scripts/fuzz; needs clang++): off by default, it builds
-# three sanitized binaries (~2 min) on top of the suite.
-option(DUALBLOCK_FUZZ_TESTS "Run each libFuzzer target for 10 s in ctest (needs clang++)" OFF)
+# A short libFuzzer run of each target (scripts/fuzz, clang from scripts/setup): on by default;
+# it builds six sanitized binaries (~3 min on 2 cores) and runs each for 30 s.
+find_program(DUALBLOCK_CLANGXX clang++)
+if(DUALBLOCK_CLANGXX)
+  set(fuzz_default ON)
+else()
+  set(fuzz_default OFF)
+endif()
+option(DUALBLOCK_FUZZ_TESTS "Run each libFuzzer target for 30 s in ctest (needs clang++)" ${fuzz_default})
 if(DUALBLOCK_FUZZ_TESTS)
-  add_test(NAME fuzz_short COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz -max_total_time=10)
-  set_tests_properties(fuzz_short PROPERTIES TIMEOUT 900)
+  add_test(NAME fuzz_short COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz --scratch -max_total_time=30)
+  set_tests_properties(fuzz_short PROPERTIES TIMEOUT 1200 ENVIRONMENT "CLANGXX=${DUALBLOCK_CLANGXX}")
 endif()

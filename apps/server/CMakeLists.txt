@@ -28,3 +28,16 @@ if(NPM_EXECUTABLE AND EXISTS ${WEB_SRC}/node_modules/vite)
 else()
   message(STATUS "web/node_modules missing: the browser UI is not built (run scripts/setup)")
 endif()
+
+# What scripts/fuzz links its clang-built targets against (the library as built here, and its
+# dependencies), one path per line.
+file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/fuzz/link_libraries.txt CONTENT
+"$<TARGET_FILE:dualblock_core>
+$<TARGET_LINKER_FILE:TBB::tbb>
+$<TARGET_LINKER_FILE:fmt::fmt>
+${GMSH_LIBRARY}
+${CHOLMOD_LIBRARY}
+${CGNS_LIBRARY}
+$<JOIN:${HTTPLIB_LINK_LIBRARIES},
+>
+")

@@ -224,13 +224,29 @@ class Checker {
     const auto n = count();
     if (!n) return;
     bound(*n, binary_ ? 16 : 8, "$Elements");
-    if (binary_) return;
+    if (binary_) return v2_binary_elements(*n);
     for (std::uint64_t e = 0; e < *n; ++e) {
       const auto tag = count(), type = count(), tags = count();
       if (!tag || !type || !tags) return;
       bound(*tags, 2, fmt::format("$Elements element {} (its tag count)", *tag));
       const int per = nodes_of_type(*type);
       if (per == 0 || !skip_tokens(*tags + per)) return;
+    }
+  }
+
+  // Headers (type, elements following, tags) each followed by that many int records.
+  void v2_binary_elements(std::uint64_t total) {
+    skip_line();
+    for (std::uint64_t seen = 0; seen < total;) {
+      const auto type = binary_value<std::int32_t>(), follow = binary_value<std::int32_t>(),
+                 tags = binary_value<std::int32_t>();
+      if (!type || !follow || !tags || *follow <= 0 || *tags < 0) return;
+      const int per = nodes_of_type(static_cast<std::uint32_t>(*type));
+      if (per == 0) return;
+      const std::uint64_t record = 4 * (1 + static_cast<std::uint64_t>(*tags) + per);
+      bound(static_cast<std::uint64_t>(*follow), record, fmt::format("$Elements header (type {}, {} tags)", *type, *tags));
+      if (!binary_skip(static_cast<std::uint64_t>(*follow), record)) return;
+      seen += static_cast<std::uint64_t>(*follow);
     }
   }
 

@@ -96,6 +96,14 @@ TEST(MshPrecheck, BinaryCountsAreBoundedToo) {
   put(std::int32_t{3}), put(std::int32_t{1}), put(std::int32_t{0}), put(std::uint64_t{1} << 40);
   bytes += "\n$EndNodes\n";
   EXPECT_NE(refusal(bytes).find("$Nodes block 1 (entity 1 of dimension 3): 1099511627776 declared"), std::string::npos);
+  // Version 2: an element header (type, elements following, tags) larger than the records after it.
+  std::string v2 = "$MeshFormat\n2.2 1 8\n";
+  bytes.swap(v2);
+  put(std::int32_t{1});
+  bytes += "\n$EndMeshFormat\n$Elements\n1\n";
+  put(std::int32_t{4}), put(std::int32_t{1}), put(std::int32_t{1600000000});
+  bytes += "\n$EndElements\n";
+  EXPECT_NE(refusal(bytes).find("$Elements header (type 4, 1600000000 tags): 1 declared"), std::string::npos);
 }
 
 TEST(MshPrecheck, LoadRefusesAHundredByteFileDeclaringMillionsOfNodes) {
