@@ -26,7 +26,11 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
   if (cmd == "undo" || cmd == "redo") {
     auto& from = cmd == "undo" ? undo_ : redo_;
     auto& to = cmd == "undo" ? redo_ : undo_;
-    if (from.empty()) return input_error(fmt::format("'{}': there is nothing to {}", cmd, cmd));
+    if (from.empty())
+      return input_error(cmd == "undo" && dropped_undo_
+                             ? fmt::format("'undo': there is nothing more to undo (the last {} states are kept)",
+                                           options_.undo_depth)
+                             : fmt::format("'{}': there is nothing to {}", cmd, cmd));
     if (auto ok = append_to_journal_file(command); !ok) return ok;
     to.push_back(std::move(state_));
     state_ = std::move(from.back());
@@ -51,6 +55,10 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
   if (cmd != "export") {
     undo_.push_back(std::move(before));
     redo_.clear();
+    if (undo_.size() > std::max<std::size_t>(options_.undo_depth, 1)) {
+      undo_.erase(undo_.begin());
+      dropped_undo_ = true;
+    }
   }
   journal_.push_back(command);
   return Ok{};

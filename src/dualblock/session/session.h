@@ -84,6 +84,9 @@ struct SessionOptions {
   // When set, every accepted command is appended to this file as one JSON line, flushed and
   // synced before execute() returns, so an interrupted session resumes with `dualblock run`.
   std::optional<std::filesystem::path> journal_path;
+  // States kept for undo; the oldest go first, so that a long session's memory stays bounded
+  // (each state may hold a hex mesh). A journal replays the same with the same depth.
+  std::size_t undo_depth = 100;
 };
 
 // Everything a command can change. Stages are shared and immutable, so a snapshot (for undo) is
@@ -150,6 +153,7 @@ class Session {
   SessionOptions options_;
   SessionState state_;
   std::vector<SessionState> undo_, redo_;
+  bool dropped_undo_ = false;  // undo_depth reached at least once
   std::vector<nlohmann::json> journal_;
   struct Preview {
     nlohmann::json command;

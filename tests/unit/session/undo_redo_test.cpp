@@ -80,6 +80,23 @@ TEST(UndoRedo, UndoAllTheWayBackThenRedoAll) {
   EXPECT_EQ(without_timings(session.report()), full);
 }
 
+// A long session keeps the last undo_depth states, not all of them.
+TEST(UndoRedo, TheUndoHistoryKeepsTheLastDepthStates) {
+  SessionOptions options;
+  options.undo_depth = 4;
+  Session session(options);
+  const auto commands = cube_commands();
+  for (std::size_t i = 0; i < 8; ++i) ASSERT_TRUE(session.execute(commands[i], ".").ok());
+  for (int i = 0; i < 4; ++i) ASSERT_TRUE(session.execute(json{{"cmd", "undo"}}, ".").ok());
+  EXPECT_EQ(session.report()["sheets"].size(), 2u);  // the state after load, frame and two sheets
+  auto more = session.execute(json{{"cmd", "undo"}}, ".");
+  ASSERT_FALSE(more.ok());
+  EXPECT_EQ(more.error().message, "'undo': there is nothing more to undo (the last 4 states are kept)");
+  ASSERT_NE(session.model(), nullptr);
+  for (int i = 0; i < 4; ++i) ASSERT_TRUE(session.execute(json{{"cmd", "redo"}}, ".").ok());
+  EXPECT_NE(session.check(), nullptr);
+}
+
 TEST(UndoRedo, ExportIsJournaledButNotUndone) {
   dualblock::testing::TempDir dir;
   Session session;
