@@ -81,24 +81,18 @@ std::optional<Vec3> vec3_field(const json& body, const char* name) {
   return out;
 }
 
-// The Session's hex stage, once it has one (the accessor lands later): detected, not required.
-template <class S>
-const HexMesh* hex_mesh_of(const S& s) {
-  if constexpr (requires { s.hex()->mesh; }) {
-    return s.hex() ? &s.hex()->mesh : nullptr;
-  } else if constexpr (requires { s.hex()->hexes; }) {
-    return s.hex();
-  } else {
-    return nullptr;
-  }
+// Verdict's scaled Jacobian per hex, as the report counts them (HexQuality), so the UI colours
+// what the report calls inverted.
+std::vector<double> hex_jacobians_of(const HexStage& hex) {
+  if (hex.quality.scaled_jacobian.size() == hex.mesh.hexes.size()) return hex.quality.scaled_jacobian;
+  return hex_scaled_jacobians(hex.mesh);
 }
-template <class S>
-std::vector<double> hex_jacobians_of(const S& s, const HexMesh& mesh) {
-  if constexpr (requires { s.hex()->quality.scaled_jacobian; }) {
-    if (s.hex() && s.hex()->quality.scaled_jacobian.size() == mesh.hexes.size()) return s.hex()->quality.scaled_jacobian;
-  }
-  return hex_scaled_jacobians(mesh);
-}
+
+// The endpoints that run a session command of the same name (or another).
+constexpr std::pair<const char*, const char*> kCommandAliases[] = {
+    {"/api/load", "load"},     {"/api/frame", "frame"}, {"/api/remove", "remove_sheet"},
+    {"/api/undo", "undo"},     {"/api/redo", "redo"},   {"/api/check", "check"},
+    {"/api/blocks", "blocks"}, {"/api/hex", "hex"},     {"/api/export", "export"}};
 
 }  // namespace
 
@@ -245,7 +239,7 @@ json Api::state_locked() {
                 {"frames", s.frames() != nullptr},
                 {"check", s.check() != nullptr},
                 {"blocks", s.blocks() != nullptr},
-                {"hex", hex_mesh_of(s) != nullptr},
+                {"hex", s.hex() != nullptr},
                 {"can_undo", s.can_undo()},
                 {"can_redo", s.can_redo()},
                 {"journal_length", s.journal().size()},
@@ -450,19 +444,112 @@ Status Api::open(const fs::path& model_or_journal) {
   return Ok{};
 }
 
+// One request being routed: its parsed body, and (for reads) the held session lock.
+struct Api::RouteCall {
+  const ApiRequest& request;
+  json& body;
+  std::unique_lock<std::timed_mutex>& lock;
+};
+
+// What a route needs before its handler runs.
+enum class Api::Access {
+  free,     // nothing: answered even while a command runs, before the body is read
+  command,  // a JSON body; the handler takes the session lock itself (run_command)
+  read,     // a JSON body (for POST) and the session lock, waited for up to lock_wait
+};
+
+struct Api::Route {
+  const char* method;
+  const char* path;  // exact, or a prefix when it ends with '/'
+  Access access;
+  ApiResponse (*handler)(Api&, RouteCall&);
+  const char* command = nullptr;  // for an alias (no handler): the session command it runs
+  bool matches(const std::string& p) const {
+    const std::string_view route(path);
+    return route.back() == '/' ? p.rfind(route, 0) == 0 : p == route;
+  }
+};
+
+// Every endpoint once: dispatch, and the 405 for a known path asked with another method.
+const std::vector<Api::Route>& Api::routes() {
+  using A = Access;
+  static const std::vector<Route> table = [] {
+    std::vector<Route> t = {
+        {"GET", "/api/progress", A::free, [](Api& api, RouteCall&) { return api.progress_json(); }},
+        {"POST", "/api/cancel", A::free,
+         [](Api& api, RouteCall&) {
+           if (!api.running_) return error_response(409, "'cancel': no command is running");
+           api.cancel_requested_ = true;
+           return json_response({{"ok", true}, {"cancelling", api.progress_json_command()}});
+         }},
+        {"GET", "/api/version", A::free, [](Api&, RouteCall&) { return json_response({{"dualblock", DUALBLOCK_VERSION}}); }},
+        {"POST", "/api/command", A::command, [](Api& api, RouteCall& c) { return api.run_command(c.body); }},
+        {"POST", "/api/load_demo", A::command, [](Api& api, RouteCall& c) { return api.load_demo(c.body); }},
+        {"POST", "/api/accept", A::command, [](Api& api, RouteCall& c) { return api.accept(c.body); }},
+        {"GET", "/api/state", A::read, [](Api& api, RouteCall&) { return json_response(api.state_locked()); }},
+        {"GET", "/api/report", A::read, [](Api& api, RouteCall&) { return json_response(api.session_->report()); }},
+        {"GET", "/api/journal", A::read,
+         [](Api& api, RouteCall& c) {
+           c.lock.unlock();
+           const auto& q = c.request.query;
+           return api.journal_text(q.count("absolute") && q.at("absolute") == "1");
+         }},
+        {"GET", "/api/boundary", A::read, [](Api& api, RouteCall&) { return api.boundary_view(); }},
+        {"GET", "/api/singularities", A::read, [](Api& api, RouteCall&) { return api.singularities_view(); }},
+        {"POST", "/api/frames", A::read, [](Api& api, RouteCall& c) { return api.frames_view(c.body); }},
+        {"POST", "/api/pick", A::read, [](Api& api, RouteCall& c) { return api.pick(c.body); }},
+        {"POST", "/api/preview", A::read,
+         [](Api& api, RouteCall& c) {
+           if (!api.session_->model()) return error_response(409, "no model is loaded");
+           return api.preview(c.body);
+         }},
+        {"POST", "/api/discard", A::read,
+         [](Api& api, RouteCall&) {
+           const bool had = api.preview_.has_value();
+           api.preview_.reset();
+           return json_response({{"ok", true}, {"discarded", had}});
+         }},
+        {"GET", "/api/sheets", A::read,
+         [](Api& api, RouteCall&) {
+           const Session& s = *api.session_;
+           return json_response(s.model() && s.frames() ? s.report()["sheets"] : json::array());
+         }},
+        {"GET", "/api/sheets/", A::read, [](Api& api, RouteCall& c) { return api.sheet_view(c.request.path.substr(12)); }},
+        {"GET", "/api/zones", A::read, [](Api& api, RouteCall&) { return api.zones_view(); }},
+        {"POST", "/api/section", A::read, [](Api& api, RouteCall& c) { return api.section_view(c.body); }},
+        {"GET", "/api/blocks", A::read, [](Api& api, RouteCall&) { return api.blocks_view(); }},
+        {"GET", "/api/hex", A::read, [](Api& api, RouteCall&) { return api.hex_view(); }},
+    };
+    // State-changing commands, each through the session (and so into its journal).
+    for (const auto& [path, cmd] : kCommandAliases) t.push_back({"POST", path, A::command, nullptr, cmd});
+    return t;
+  }();
+  return table;
+}
+
 ApiResponse Api::route(const ApiRequest& request) {
   const std::string& p = request.path;
   const bool get = request.method == "GET", post = request.method == "POST";
   if (!get && !post) return error_response(405, "only GET and POST are served");
-  if (p == "/api/progress" && get) return progress_json();
-  if (p == "/api/cancel" && post) {
-    if (!running_) return error_response(409, "'cancel': no command is running");
-    cancel_requested_ = true;
-    return json_response({{"ok", true}, {"cancelling", progress_json_command()}});
+  const Route* route = nullptr;
+  bool known_path = false;
+  for (const Route& r : routes())
+    if (r.matches(p)) {
+      known_path = true;
+      if (request.method == r.method) {
+        route = &r;
+        break;
+      }
+    }
+  if (!route) {
+    if (known_path) return error_response(405, fmt::format("{} is not served for {}", request.method, p));
+    return error_response(404, fmt::format("no such endpoint: {} {}", request.method, p));
   }
-  if (p == "/api/version" && get) return json_response({{"dualblock", DUALBLOCK_VERSION}});
-
   json body = json::object();
+  std::unique_lock lock(session_mutex_, std::defer_lock);
+  RouteCall call{request, body, lock};
+  if (route->access == Access::free) return route->handler(*this, call);
+
   if (post) {
     // JSON only: a cross-site form cannot send it without a preflight this server never answers.
     if (request.content_type.rfind("application/json", 0) != 0)
@@ -474,128 +561,103 @@ ApiResponse Api::route(const ApiRequest& request) {
       if (!body.is_object()) return error_response(400, "the request body must be a JSON object");
     }
   }
-
-  // State-changing commands, each through the session (and so into its journal).
-  static const std::map<std::string, std::string> kCommandAliases = {
-      {"/api/load", "load"},     {"/api/frame", "frame"}, {"/api/remove", "remove_sheet"},
-      {"/api/undo", "undo"},     {"/api/redo", "redo"},   {"/api/check", "check"},
-      {"/api/blocks", "blocks"}, {"/api/hex", "hex"},     {"/api/export", "export"}};
-  if (post) {
-    if (p == "/api/command") return run_command(body);
-    if (auto it = kCommandAliases.find(p); it != kCommandAliases.end()) {
-      body["cmd"] = it->second;
-      return run_command(body);
-    }
-    if (p == "/api/load_demo") return load_demo(body);
-    if (p == "/api/accept") {
-      // The previewed command (or the one given): the session accepts the previewed sheet as is.
-      json command = body.contains("cmd") ? body : json();
-      if (command.is_null()) {
-        std::unique_lock lock(session_mutex_, std::defer_lock);
-        if (running_ || !lock.try_lock_for(options_.lock_wait)) return busy_response();
-        if (!preview_) return error_response(409, "'accept': there is no sheet preview to accept");
-        command = preview_->command;
-      }
-      if (command["cmd"] != "sheet" && command["cmd"] != "boundary_sheet" && command["cmd"] != "plane_sheet")
-        return error_response(400, "'accept': only sheet and boundary_sheet commands are accepted");
-      return run_command(command);
-    }
+  if (route->access == Access::command) {
+    if (route->handler) return route->handler(*this, call);
+    body["cmd"] = route->command;
+    return run_command(body);
   }
-
-  // Everything else reads the session: it waits up to lock_wait for the command running, then 409.
-  std::unique_lock lock(session_mutex_, std::defer_lock);
+  // Reads wait up to lock_wait for the command running, then 409.
   if (!lock.try_lock_for(options_.lock_wait)) return busy_response();
-  const Session& s = *session_;
-  auto need_model = [&]() -> std::optional<ApiResponse> {
-    if (!s.model()) return error_response(409, "no model is loaded");
-    return std::nullopt;
-  };
+  return route->handler(*this, call);
+}
 
-  if (get && p == "/api/state") return json_response(state_locked());
-  if (get && p == "/api/report") return json_response(s.report());
-  if (get && p == "/api/journal") {
-    lock.unlock();
-    return journal_text(request.query.count("absolute") && request.query.at("absolute") == "1");
+ApiResponse Api::accept(const json& body) {
+  // The previewed command (or the one given): the session accepts the previewed sheet as is.
+  json command = body.contains("cmd") ? body : json();
+  if (command.is_null()) {
+    std::unique_lock lock(session_mutex_, std::defer_lock);
+    if (running_ || !lock.try_lock_for(options_.lock_wait)) return busy_response();
+    if (!preview_) return error_response(409, "'accept': there is no sheet preview to accept");
+    command = preview_->command;
   }
-  if (get && p == "/api/boundary") {
-    if (auto r = need_model()) return *r;
-    if (!caches_->boundary) caches_->boundary = boundary_buffer(*s.model());
-    return binary_response(*caches_->boundary);
+  if (command["cmd"] != "sheet" && command["cmd"] != "boundary_sheet" && command["cmd"] != "plane_sheet")
+    return error_response(400, "'accept': only sheet and boundary_sheet commands are accepted");
+  return run_command(command);
+}
+
+// The read views below run under the session lock.
+
+ApiResponse Api::boundary_view() {
+  const Session& s = *session_;
+  if (!s.model()) return error_response(409, "no model is loaded");
+  if (!caches_->boundary) caches_->boundary = boundary_buffer(*s.model());
+  return binary_response(*caches_->boundary);
+}
+
+ApiResponse Api::singularities_view() {
+  const Session& s = *session_;
+  if (!s.model()) return error_response(409, "no model is loaded");
+  if (!s.frames()) return error_response(409, "no frame field (run 'frame' first)");
+  if (!caches_->lines) caches_->lines = singularity_buffer(s.model()->mesh, s.frames()->singularities);
+  return binary_response(*caches_->lines);
+}
+
+ApiResponse Api::frames_view(const json& body) {
+  const Session& s = *session_;
+  if (!s.model()) return error_response(409, "no model is loaded");
+  if (!s.frames()) return error_response(409, "no frame field (run 'frame' first)");
+  const auto at = vec3_field(body, "at");
+  if (!at) return error_response(400, "'frames': 'at' must be three finite numbers");
+  double radius = 0, max = 2000;
+  if (auto bad = number_field(body, "radius", radius)) return error_response(400, "'frames': " + *bad);
+  if (auto bad = number_field(body, "max", max)) return error_response(400, "'frames': " + *bad);
+  if (!(radius > 0)) return error_response(400, "'frames': 'radius' must be a positive number");
+  if (!(max >= 1 && max <= 200000) || max != std::floor(max))
+    return error_response(400, "'frames': 'max' must be an integer in [1, 200000]");
+  return binary_response(frames_buffer(s.model()->mesh, s.frames()->field, *at, radius, static_cast<std::size_t>(max)));
+}
+
+ApiResponse Api::sheet_view(const std::string& id_text) {
+  if (id_text.empty() || id_text.size() > 19 || id_text.find_first_not_of("0123456789") != std::string::npos)
+    return error_response(400, fmt::format("'{}' is not a sheet id", id_text));
+  // All 64 bits: 4294967297 is no sheet 1.
+  return sheet_surface(std::stoull(id_text));
+}
+
+ApiResponse Api::zones_view() {
+  const Session& s = *session_;
+  if (!s.model()) return error_response(409, "no model is loaded");
+  if (!s.check()) return error_response(409, "no dual zones yet (run 'check' first)");
+  if (!caches_->zones) caches_->zones = zones_buffer(s.model()->mesh, s.check()->dual, s.report()["validity"]);
+  return binary_response(*caches_->zones);
+}
+
+ApiResponse Api::section_view(const json& body) {
+  const Session& s = *session_;
+  if (!s.model()) return error_response(409, "no model is loaded");
+  const auto origin = vec3_field(body, "origin");
+  const auto normal = vec3_field(body, "normal");
+  if (!origin || !normal || !(norm(*normal) > 0) || !std::isfinite(norm(*normal)))
+    return error_response(400, "'section': 'origin' and a non-zero 'normal' must be three finite numbers each");
+  return binary_response(section_buffer(s.model()->mesh, *origin, *normal, s.check() ? &s.check()->dual : nullptr));
+}
+
+ApiResponse Api::blocks_view() {
+  const Session& s = *session_;
+  if (!s.blocks()) return error_response(409, "no blocks yet (run 'blocks' first)");
+  if (!caches_->blocks) caches_->blocks = blocks_buffer(s.blocks()->blocks, s.report()["blocks"]);
+  return binary_response(*caches_->blocks);
+}
+
+ApiResponse Api::hex_view() {
+  const Session& s = *session_;
+  if (!s.hex()) return error_response(409, "no hex mesh yet (run 'hex' first)");
+  if (!caches_->hex) {
+    const HexStage& hex = *s.hex();
+    const json report = s.report();
+    caches_->hex = hex_buffer(hex.mesh, hex_jacobians_of(hex), report.contains("hex") ? report["hex"] : json::object());
   }
-  if (get && p == "/api/singularities") {
-    if (auto r = need_model()) return *r;
-    if (!s.frames()) return error_response(409, "no frame field (run 'frame' first)");
-    if (!caches_->lines) caches_->lines = singularity_buffer(s.model()->mesh, s.frames()->singularities);
-    return binary_response(*caches_->lines);
-  }
-  if (post && p == "/api/frames") {
-    if (auto r = need_model()) return *r;
-    if (!s.frames()) return error_response(409, "no frame field (run 'frame' first)");
-    const auto at = vec3_field(body, "at");
-    if (!at) return error_response(400, "'frames': 'at' must be three finite numbers");
-    double radius = 0, max = 2000;
-    if (auto bad = number_field(body, "radius", radius)) return error_response(400, "'frames': " + *bad);
-    if (auto bad = number_field(body, "max", max)) return error_response(400, "'frames': " + *bad);
-    if (!(radius > 0)) return error_response(400, "'frames': 'radius' must be a positive number");
-    if (!(max >= 1 && max <= 200000) || max != std::floor(max))
-      return error_response(400, "'frames': 'max' must be an integer in [1, 200000]");
-    return binary_response(frames_buffer(s.model()->mesh, s.frames()->field, *at, radius, static_cast<std::size_t>(max)));
-  }
-  if (post && p == "/api/pick") return pick(body);
-  if (post && p == "/api/preview") {
-    if (auto r = need_model()) return *r;
-    return preview(body);
-  }
-  if (post && p == "/api/discard") {
-    const bool had = preview_.has_value();
-    preview_.reset();
-    return json_response({{"ok", true}, {"discarded", had}});
-  }
-  if (get && p == "/api/sheets") return json_response(s.model() && s.frames() ? s.report()["sheets"] : json::array());
-  if (get && p.rfind("/api/sheets/", 0) == 0) {
-    const std::string id_text = p.substr(12);
-    if (id_text.empty() || id_text.size() > 19 || id_text.find_first_not_of("0123456789") != std::string::npos)
-      return error_response(400, fmt::format("'{}' is not a sheet id", id_text));
-    // All 64 bits: 4294967297 is no sheet 1.
-    return sheet_surface(std::stoull(id_text));
-  }
-  if (get && p == "/api/zones") {
-    if (auto r = need_model()) return *r;
-    if (!s.check()) return error_response(409, "no dual zones yet (run 'check' first)");
-    if (!caches_->zones) caches_->zones = zones_buffer(s.model()->mesh, s.check()->dual, s.report()["validity"]);
-    return binary_response(*caches_->zones);
-  }
-  if (post && p == "/api/section") {
-    if (auto r = need_model()) return *r;
-    const auto origin = vec3_field(body, "origin");
-    const auto normal = vec3_field(body, "normal");
-    if (!origin || !normal || !(norm(*normal) > 0) || !std::isfinite(norm(*normal)))
-      return error_response(400, "'section': 'origin' and a non-zero 'normal' must be three finite numbers each");
-    return binary_response(section_buffer(s.model()->mesh, *origin, *normal, s.check() ? &s.check()->dual : nullptr));
-  }
-  if (get && p == "/api/blocks") {
-    if (!s.blocks()) return error_response(409, "no blocks yet (run 'blocks' first)");
-    if (!caches_->blocks) caches_->blocks = blocks_buffer(s.blocks()->blocks, s.report()["blocks"]);
-    return binary_response(*caches_->blocks);
-  }
-  if (get && p == "/api/hex") {
-    const HexMesh* hex = hex_mesh_of(s);
-    if (!hex) return error_response(409, "no hex mesh yet (run 'hex' first)");
-    if (!caches_->hex) {
-      const json report = s.report();
-      caches_->hex = hex_buffer(*hex, hex_jacobians_of(s, *hex), report.contains("hex") ? report["hex"] : json::object());
-    }
-    return binary_response(*caches_->hex);
-  }
-  if (p.rfind("/api/", 0) == 0) {
-    static const char* kKnown[] = {"/api/state", "/api/report", "/api/journal", "/api/boundary", "/api/singularities",
-                                   "/api/frames", "/api/pick", "/api/preview", "/api/discard", "/api/sheets",
-                                   "/api/zones", "/api/section", "/api/blocks", "/api/hex", "/api/command",
-                                   "/api/accept", "/api/load_demo", "/api/progress", "/api/version", "/api/cancel"};
-    for (const char* known : kKnown)
-      if (p == known || kCommandAliases.count(p)) return error_response(405, fmt::format("{} is not served for {}", request.method, p));
-  }
-  return error_response(404, fmt::format("no such endpoint: {} {}", request.method, p));
+  return binary_response(*caches_->hex);
 }
 
 }  // namespace dualblock::server

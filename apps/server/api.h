@@ -63,7 +63,20 @@ class Api {
   };
   struct Caches;
 
+  struct Route;
+  struct RouteCall;
+  enum class Access;
+  static const std::vector<Route>& routes();
   ApiResponse route(const ApiRequest& request);
+  ApiResponse accept(const nlohmann::json& body);
+  ApiResponse boundary_view();
+  ApiResponse singularities_view();
+  ApiResponse frames_view(const nlohmann::json& body);
+  ApiResponse sheet_view(const std::string& id_text);
+  ApiResponse zones_view();
+  ApiResponse section_view(const nlohmann::json& body);
+  ApiResponse blocks_view();
+  ApiResponse hex_view();
   // Runs a state-changing command under the session lock (409 when another one runs).
   ApiResponse run_command(nlohmann::json command);
   Status execute_locked(const nlohmann::json& command);

@@ -396,7 +396,7 @@ TEST(ServerApi, CubeBlocksHexAndExport) {
   EXPECT_NE(r.body.find("cube.geo"), std::string::npos);
 
   r = post(api, "/api/hex", {{"cells", 2}});
-  if (r.status != 200) GTEST_SKIP() << "the session has no hex command yet: " << r.body;
+  ASSERT_EQ(r.status, 200) << r.body;
   r = get(api, "/api/hex");
   ASSERT_EQ(r.status, 200) << r.body;
   b = parse_buffer(r.body);
