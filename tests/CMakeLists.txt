@@ -38,3 +38,7 @@ if(DUALBLOCK_FUZZ_TESTS)
   add_test(NAME fuzz_short COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz --scratch -max_total_time=30)
   set_tests_properties(fuzz_short PROPERTIES TIMEOUT 1200 ENVIRONMENT "CLANGXX=${DUALBLOCK_CLANGXX}")
 endif()
+
+# Includes against the stage table of docs/design.md.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME check_layers COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_layers)

@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "dualblock/geometry/colors_to_labels.h"
+#include "dualblock/io/colors_to_labels.h"
 #include "dualblock/geometry/feature_detection.h"
 #include "dualblock/geometry/topology_from_labels.h"
 #include "dualblock/io/medit_reader.h"

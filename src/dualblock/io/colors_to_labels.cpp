@@ -1,4 +1,4 @@
-#include "dualblock/geometry/colors_to_labels.h"
+#include "dualblock/io/colors_to_labels.h"
 
 #include <algorithm>
 #include <map>

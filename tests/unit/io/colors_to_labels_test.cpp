@@ -1,4 +1,4 @@
-#include "dualblock/geometry/colors_to_labels.h"
+#include "dualblock/io/colors_to_labels.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <set>
 
 #include "dualblock/geometry/classification_check.h"
-#include "geometry_test_util.h"
+#include "unit/geometry/geometry_test_util.h"
 #include "support/fixtures.h"
 
 namespace dualblock {
