@@ -6,11 +6,13 @@
 #include <cctype>
 #include <chrono>
 #include <csignal>
+#include <cstring>
 #include <set>
 #include <string_view>
 #include <thread>
 #include <vector>
 
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -208,12 +210,19 @@ Status dry_run_geo(const fs::path& file, double seconds) {
   const pid_t child = ::fork();
   if (child < 0) return Ok{};  // no child: the merge runs without a limit
   if (child == 0) {
-    // The child: parse, then leave without running the parent's exit handlers or flushing its streams.
+    // The child: parse and drop the model as the loader does (gmsh 4.8 frees some corrupt files'
+    // models wrongly), then leave without running the parent's exit handlers or flushing its streams.
+    // What the C library prints as it aborts is the parent's to report, in its own words.
+    if (const int null = ::open("/dev/null", O_WRONLY); null >= 0) ::dup2(null, STDERR_FILENO), ::dup2(null, STDOUT_FILENO);
     int code = 0;
     try {
       gmsh::merge(file.string());
     } catch (...) {
       code = 1;
+    }
+    try {
+      gmsh::model::remove();
+    } catch (...) {
     }
     ::_exit(code);
   }
@@ -221,14 +230,20 @@ Status dry_run_geo(const fs::path& file, double seconds) {
   int status = 0;
   for (;;) {
     const pid_t done = ::waitpid(child, &status, WNOHANG);
-    if (done == child) return Ok{};
+    if (done == child) {
+      if (WIFSIGNALED(status))
+        return input_error(fmt::format("{}: gmsh crashed reading it (signal {}: {}); the file is corrupt or not what "
+                                       "its extension says; refused",
+                                       file.string(), WTERMSIG(status), ::strsignal(WTERMSIG(status))));
+      return Ok{};
+    }
     if (done < 0 && errno != EINTR) return Ok{};
     if (std::chrono::steady_clock::now() >= deadline) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   ::kill(child, SIGKILL);
   ::waitpid(child, &status, 0);
-  return input_error(fmt::format("{}: gmsh did not finish reading the script in {:g} s (an endless loop?); stopped "
+  return input_error(fmt::format("{}: gmsh did not finish reading it in {:g} s (an endless loop?); stopped "
                                  "(raise the limit with --geo-time-limit)",
                                  file.string(), seconds));
 }

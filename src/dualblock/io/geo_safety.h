@@ -22,8 +22,10 @@ Status check_geo_script(const std::filesystem::path& file);
 Status check_msh_header(const std::filesystem::path& file);
 
 // Parses `file` with gmsh::merge in a forked child (gmsh must be initialised and locked by the
-// caller) and waits at most `seconds`; a child still running then is killed and the error says so.
-// A child that fails otherwise is no error here: the caller's own merge reports gmsh's message.
+// caller) and waits at most `seconds`; a child still running then is killed and the error says so,
+// and so does a child that crashed (gmsh 4.8 aborts on some corrupt .msh files). A child that fails
+// otherwise is no error here: the caller's own merge reports gmsh's message. Used for .geo scripts
+// (endless loops) and .msh files; costs one extra parse.
 Status dry_run_geo(const std::filesystem::path& file, double seconds);
 
 }  // namespace dualblock

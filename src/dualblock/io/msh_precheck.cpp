@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <optional>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -44,6 +45,10 @@ class Checker {
   double version_ = 4.1;
   bool binary_ = false;
   std::size_t size_t_bytes_ = 8;
+  bool nodes_seen_ = false;
+  bool ended_ = false;  // the section's handler read its $End marker
+  std::uint64_t node_min_ = 0, node_max_ = 0;
+  std::vector<std::uint64_t> entities_[4];  // v4.1 entity tags per dimension, sorted
 
   std::size_t left() const { return s_.size() - pos_; }
 
@@ -76,6 +81,52 @@ class Checker {
     return v;
   }
 
+  // Strict readers: a token that is not what the format puts there is refused.
+  std::uint64_t need_count(std::string_view what) {
+    const std::size_t at = pos_;
+    const auto v = count();
+    if (!v) {
+      pos_ = at;
+      refuse(fmt::format("{}: expected a non-negative integer, found '{}'", what, shown(token())));
+    }
+    return *v;
+  }
+  std::int64_t need_int(std::string_view what) {
+    const std::string_view t = token();
+    std::int64_t v = 0;
+    const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (t.empty() || r.ec != std::errc{} || r.ptr != t.data() + t.size())
+      refuse(fmt::format("{}: expected an integer, found '{}'", what, shown(t)));
+    return v;
+  }
+  void need_numbers(std::uint64_t n, std::string_view what) {
+    for (std::uint64_t i = 0; i < n; ++i) {
+      const std::string_view t = token();
+      double v = 0;
+      const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+      if (t.empty() || r.ec != std::errc{} || r.ptr != t.data() + t.size())
+        refuse(fmt::format("{}: expected a number, found '{}'", what, shown(t)));
+    }
+  }
+  // The section's data must end where its counts say: the next token is its $End marker.
+  void need_end(std::string_view section) {
+    const std::string end = "$End" + std::string(section.substr(1));
+    const std::size_t at = pos_;
+    const std::string_view t = token();
+    ended_ = true;
+    if (t != end) {
+      pos_ = at;
+      refuse(fmt::format("{}: its counts end here but '{}' follows, not {} (a count does not match the data, or the "
+                         "version line does not match the layout)",
+                         section, shown(t.substr(0, 40)), end));
+    }
+  }
+  void check_node_tag(std::uint64_t tag, std::string_view what) const {
+    if (!nodes_seen_) refuse(fmt::format("{}: elements come before $Nodes", what));
+    if (tag < node_min_ || tag > node_max_)
+      refuse(fmt::format("{}: node {} is outside the node tags [{}, {}] of $Nodes", what, tag, node_min_, node_max_));
+  }
+
   bool skip_tokens(std::uint64_t n) {
     for (std::uint64_t i = 0; i < n; ++i)
       if (token().empty()) return false;
@@ -102,6 +153,16 @@ class Checker {
     }
     return binary_value<std::uint64_t>();
   }
+  std::uint64_t need_size(std::string_view what) {
+    const auto v = binary_size();
+    if (!v) refuse(fmt::format("{}: cut short", what));
+    return *v;
+  }
+  std::int32_t need_i32(std::string_view what) {
+    const auto v = binary_value<std::int32_t>();
+    if (!v) refuse(fmt::format("{}: cut short", what));
+    return *v;
+  }
   bool binary_skip(std::uint64_t count, std::size_t item_bytes) {
     if (count > left() / item_bytes) return false;
     pos_ += count * item_bytes;
@@ -120,8 +181,10 @@ class Checker {
     else if (name == "$Entities") entities();
     else if (name == "$PhysicalNames") physical_names();
     else if (name == "$NodeData" || name == "$ElementData" || name == "$ElementNodeData") data();
-    // Other sections: gmsh reads them entry by entry; skip to their end.
-    if (name.rfind("$End", 0) != 0) {
+    // Other sections (gmsh reads them entry by entry) and those checked only in part: skip to their end.
+    if (ended_) {
+      ended_ = false;
+    } else if (name.rfind("$End", 0) != 0) {
       const std::string end = "$End" + std::string(name.substr(1));
       const std::size_t e = s_.find(end, pos_);
       pos_ = e == std::string_view::npos ? s_.size() : e + end.size();
@@ -131,10 +194,15 @@ class Checker {
 
   void mesh_format() {
     const std::string_view v = token();
-    version_ = std::atof(std::string(v).c_str());
+    static constexpr std::string_view kVersions[] = {"2", "2.0", "2.1", "2.2", "4", "4.0", "4.1"};
+    if (std::find(std::begin(kVersions), std::end(kVersions), v) == std::end(kVersions))
+      refuse(fmt::format("$MeshFormat: version '{}' is not one gmsh writes (2.2, 4.0 or 4.1)", shown(v.substr(0, 20))));
+    version_ = v == "4.1" ? 4.1 : v[0] == '4' ? 4.0 : 2.2;
     binary_ = count().value_or(0) == 1;
     size_t_bytes_ = count().value_or(8);
     if (size_t_bytes_ != 4 && size_t_bytes_ != 8) refuse(fmt::format("$MeshFormat data size {} is neither 4 nor 8", size_t_bytes_));
+    if (binary_ && !v41() && version_ > 3)
+      refuse("$MeshFormat: binary version 4.0 is not read; save it as 4.1 (gmsh FILE -save -format msh41)");
     if (binary_) {
       skip_line();
       if (binary_value<std::int32_t>().value_or(1) != 1) binary_ = false, version_ = 0;  // other endianness: counts unchecked
@@ -144,94 +212,207 @@ class Checker {
   bool v41() const { return version_ >= 4.05; }
 
   void nodes() {
-    if (version_ < 3) return v2_counted("$Nodes", "nodes", 8, binary_ ? 28 : 8);
-    if (binary_) return v41() ? binary_nodes() : void();
-    const auto blocks = count(), total = count();
-    if (!blocks || !total) return;
-    bound(*blocks, 8, "$Nodes (entity blocks)");
-    bound(*total, 8, "$Nodes");
-    if (!v41()) return;
-    skip_tokens(2);
-    for (std::uint64_t b = 0; b < *blocks; ++b) {
-      const auto dim = count(), tag = count(), parametric = count(), n = count();
-      if (!dim || !tag || !parametric || !n) return;
-      bound(*n, 8, fmt::format("$Nodes block {} (entity {} of dimension {})", b + 1, *tag, *dim));
-      const std::uint64_t per_node = 1 + 3 + (*parametric ? std::min<std::uint64_t>(*dim, 3) : 0);
-      if (!skip_tokens(*n * per_node)) return;
+    if (version_ < 3) return v2_nodes();
+    if (binary_) return binary_nodes();
+    if (!v41()) return v40_nodes();
+    const std::uint64_t blocks = need_count("$Nodes (entity blocks)"), total = need_count("$Nodes (nodes)");
+    bound(blocks, 8, "$Nodes (entity blocks)");
+    bound(total, 8, "$Nodes");
+    node_min_ = need_count("$Nodes (smallest tag)"), node_max_ = need_count("$Nodes (largest tag)");
+    if (total > 0 && node_min_ > node_max_)
+      refuse(fmt::format("$Nodes: smallest tag {} is above the largest {}", node_min_, node_max_));
+    std::uint64_t seen = 0;
+    for (std::uint64_t b = 0; b < blocks; ++b) {
+      const std::string what = fmt::format("$Nodes block {}", b + 1);
+      const std::uint64_t dim = need_count(what), tag = need_count(what), parametric = need_count(what), n = need_count(what);
+      if (dim > 3 || parametric > 1) refuse(fmt::format("{}: dimension {} / parametric {} out of range", what, dim, parametric));
+      bound(n, 8, fmt::format("{} (entity {} of dimension {})", what, tag, dim));
+      if (n > total - seen) refuse(fmt::format("{}: its {} nodes exceed the {} $Nodes declares", what, n, total));
+      seen += n;
+      for (std::uint64_t i = 0; i < n; ++i) {
+        const std::uint64_t t = need_count(what + " (node tag)");
+        if (t < node_min_ || t > node_max_)
+          refuse(fmt::format("{}: node tag {} is outside [{}, {}]", what, t, node_min_, node_max_));
+      }
+      need_numbers(n * (3 + (parametric ? dim : 0)), what + " (coordinates)");
     }
+    if (seen != total) refuse(fmt::format("$Nodes: its blocks hold {} nodes, not the {} it declares", seen, total));
+    nodes_seen_ = true;
+    need_end("$Nodes");
+  }
+
+  // Version 4.0: blocks "entity dim parametric n", then n lines "tag x y z [u v w]"; no tag range.
+  void v40_nodes() {
+    const std::uint64_t blocks = need_count("$Nodes (entity blocks)"), total = need_count("$Nodes (nodes)");
+    bound(blocks, 8, "$Nodes (entity blocks)");
+    bound(total, 8, "$Nodes");
+    node_min_ = UINT64_MAX, node_max_ = 0;
+    std::uint64_t seen = 0;
+    for (std::uint64_t b = 0; b < blocks; ++b) {
+      const std::string what = fmt::format("$Nodes block {}", b + 1);
+      const std::uint64_t tag = need_count(what), dim = need_count(what), parametric = need_count(what), n = need_count(what);
+      if (dim > 3 || parametric > 1) refuse(fmt::format("{}: dimension {} / parametric {} out of range", what, dim, parametric));
+      bound(n, 8, fmt::format("{} (entity {} of dimension {})", what, tag, dim));
+      if (n > total - seen) refuse(fmt::format("{}: its {} nodes exceed the {} $Nodes declares", what, n, total));
+      seen += n;
+      for (std::uint64_t i = 0; i < n; ++i) {
+        const std::uint64_t t = need_count(what + " (node tag)");
+        node_min_ = std::min(node_min_, t), node_max_ = std::max(node_max_, t);
+        need_numbers(3 + (parametric ? dim : 0), what + " (coordinates)");
+      }
+    }
+    if (seen != total) refuse(fmt::format("$Nodes: its blocks hold {} nodes, not the {} it declares", seen, total));
+    if (total == 0) node_min_ = 1, node_max_ = 0;
+    nodes_seen_ = true;
+    need_end("$Nodes");
+  }
+
+  // Version 4.0: blocks "entity dim type n", then n lines "tag node...".
+  void v40_elements() {
+    const std::uint64_t blocks = need_count("$Elements (entity blocks)"), total = need_count("$Elements (elements)");
+    bound(blocks, 8, "$Elements (entity blocks)");
+    bound(total, 4, "$Elements");
+    std::uint64_t seen = 0;
+    for (std::uint64_t b = 0; b < blocks; ++b) {
+      const std::string what = fmt::format("$Elements block {}", b + 1);
+      const std::uint64_t tag = need_count(what), dim = need_count(what), type = need_count(what), n = need_count(what);
+      const int per = nodes_of_type(type);
+      if (dim > 3) refuse(fmt::format("{}: dimension {} out of range", what, dim));
+      if (per == 0) refuse(fmt::format("{}: element type {} is not one dualblock reads (1-31)", what, type));
+      bound(n, 2 * (1 + per), fmt::format("{} (entity {}, type {})", what, tag, type));
+      if (n > total - seen) refuse(fmt::format("{}: its {} elements exceed the {} $Elements declares", what, n, total));
+      seen += n;
+      for (std::uint64_t e = 0; e < n; ++e) {
+        need_count(what + " (element tag)");
+        for (int k = 0; k < per; ++k) check_node_tag(need_count(what + " (node)"), what);
+      }
+    }
+    if (seen != total) refuse(fmt::format("$Elements: its blocks hold {} elements, not the {} it declares", seen, total));
+    need_end("$Elements");
+  }
+
+  void v2_nodes() {
+    const std::uint64_t n = need_count("$Nodes (nodes)");
+    bound(n, binary_ ? 28 : 8, "$Nodes (nodes)");
+    node_min_ = UINT64_MAX, node_max_ = 0;
+    if (binary_) skip_line();
+    for (std::uint64_t i = 0; binary_ && i < n; ++i) {
+      const std::int32_t t = need_i32("$Nodes (node tag)");
+      if (t < 0) refuse(fmt::format("$Nodes: node tag {} is negative", t));
+      node_min_ = std::min<std::uint64_t>(node_min_, t), node_max_ = std::max<std::uint64_t>(node_max_, t);
+      if (!binary_skip(3, 8)) refuse("$Nodes: coordinates cut short");
+    }
+    for (std::uint64_t i = 0; !binary_ && i < n; ++i) {
+      const std::uint64_t t = need_count("$Nodes (node tag)");
+      node_min_ = std::min(node_min_, t), node_max_ = std::max(node_max_, t);
+      need_numbers(3, "$Nodes (coordinates)");
+    }
+    if (n == 0) node_min_ = 1, node_max_ = 0;
+    nodes_seen_ = true;
+    need_end("$Nodes");
   }
 
   void binary_nodes() {
-    const auto blocks = binary_size(), total = binary_size();
-    if (!blocks || !total) return;
+    const auto blocks = binary_size(), total = binary_size(), min = binary_size(), max = binary_size();
+    if (!blocks || !total || !min || !max) refuse("$Nodes: its header is cut short");
     bound(*blocks, 20, "$Nodes (entity blocks)");
     bound(*total, 32, "$Nodes");
-    if (!binary_skip(2, size_t_bytes_)) return;
+    node_min_ = *min, node_max_ = *max;
+    if (*total > 0 && node_min_ > node_max_)
+      refuse(fmt::format("$Nodes: smallest tag {} is above the largest {}", node_min_, node_max_));
+    std::uint64_t seen = 0;
     for (std::uint64_t b = 0; b < *blocks; ++b) {
+      const std::string what = fmt::format("$Nodes block {}", b + 1);
       const auto dim = binary_value<std::int32_t>(), tag = binary_value<std::int32_t>(),
                  parametric = binary_value<std::int32_t>();
       const auto n = binary_size();
-      if (!dim || !tag || !parametric || !n) return;
-      bound(*n, size_t_bytes_ + 24, fmt::format("$Nodes block {} (entity {} of dimension {})", b + 1, *tag, *dim));
-      const std::uint64_t doubles = 3 + (*parametric ? std::clamp(*dim, 0, 3) : 0);
-      if (!binary_skip(*n, size_t_bytes_ + 8 * doubles)) return;
+      if (!dim || !tag || !parametric || !n) refuse(what + ": cut short");
+      if (*dim < 0 || *dim > 3 || *parametric < 0 || *parametric > 1)
+        refuse(fmt::format("{}: dimension {} / parametric {} out of range", what, *dim, *parametric));
+      bound(*n, size_t_bytes_ + 24, fmt::format("{} (entity {} of dimension {})", what, *tag, *dim));
+      if (*n > *total - seen) refuse(fmt::format("{}: its {} nodes exceed the {} $Nodes declares", what, *n, *total));
+      seen += *n;
+      for (std::uint64_t i = 0; i < *n; ++i) {
+        const std::uint64_t t = need_size(what);
+        if (t < node_min_ || t > node_max_)
+          refuse(fmt::format("{}: node tag {} is outside [{}, {}]", what, t, node_min_, node_max_));
+      }
+      if (!binary_skip(*n, 8 * (3 + (*parametric ? *dim : 0)))) refuse(what + ": coordinates cut short");
     }
+    if (seen != *total) refuse(fmt::format("$Nodes: its blocks hold {} nodes, not the {} it declares", seen, *total));
+    nodes_seen_ = true;
+    need_end("$Nodes");
   }
 
   void elements() {
     if (version_ < 3) return v2_elements();
-    if (binary_) return v41() ? binary_elements() : void();
-    const auto blocks = count(), total = count();
-    if (!blocks || !total) return;
-    bound(*blocks, 8, "$Elements (entity blocks)");
-    bound(*total, 4, "$Elements");
-    if (!v41()) return;
-    skip_tokens(2);
-    for (std::uint64_t b = 0; b < *blocks; ++b) {
-      const auto dim = count(), tag = count(), type = count(), n = count();
-      if (!dim || !tag || !type || !n) return;
-      const int per = nodes_of_type(*type);
-      bound(*n, 2 * (1 + std::max(per, 1)), fmt::format("$Elements block {} (entity {}, type {})", b + 1, *tag, *type));
-      if (per == 0 || !skip_tokens(*n * (1 + per))) return;
+    if (binary_) return binary_elements();
+    if (!v41()) return v40_elements();
+    const std::uint64_t blocks = need_count("$Elements (entity blocks)"), total = need_count("$Elements (elements)");
+    bound(blocks, 8, "$Elements (entity blocks)");
+    bound(total, 4, "$Elements");
+    need_count("$Elements (smallest tag)"), need_count("$Elements (largest tag)");
+    std::uint64_t seen = 0;
+    for (std::uint64_t b = 0; b < blocks; ++b) {
+      const std::string what = fmt::format("$Elements block {}", b + 1);
+      const std::uint64_t dim = need_count(what), tag = need_count(what), type = need_count(what), n = need_count(what);
+      const int per = nodes_of_type(type);
+      if (dim > 3) refuse(fmt::format("{}: dimension {} out of range", what, dim));
+      if (per == 0) refuse(fmt::format("{}: element type {} is not one dualblock reads (1-31)", what, type));
+      bound(n, 2 * (1 + per), fmt::format("{} (entity {}, type {})", what, tag, type));
+      if (n > total - seen) refuse(fmt::format("{}: its {} elements exceed the {} $Elements declares", what, n, total));
+      seen += n;
+      for (std::uint64_t e = 0; e < n; ++e) {
+        need_count(what + " (element tag)");
+        for (int k = 0; k < per; ++k) check_node_tag(need_count(what + " (node)"), what);
+      }
     }
+    if (seen != total) refuse(fmt::format("$Elements: its blocks hold {} elements, not the {} it declares", seen, total));
+    need_end("$Elements");
   }
 
   void binary_elements() {
-    const auto blocks = binary_size(), total = binary_size();
-    if (!blocks || !total) return;
+    const auto blocks = binary_size(), total = binary_size(), min = binary_size(), max = binary_size();
+    if (!blocks || !total || !min || !max) refuse("$Elements: its header is cut short");
     bound(*blocks, 12 + size_t_bytes_, "$Elements (entity blocks)");
     bound(*total, 2 * size_t_bytes_, "$Elements");
-    if (!binary_skip(2, size_t_bytes_)) return;
+    std::uint64_t seen = 0;
     for (std::uint64_t b = 0; b < *blocks; ++b) {
+      const std::string what = fmt::format("$Elements block {}", b + 1);
       const auto dim = binary_value<std::int32_t>(), tag = binary_value<std::int32_t>(),
                  type = binary_value<std::int32_t>();
       const auto n = binary_size();
-      if (!dim || !tag || !type || !n) return;
+      if (!dim || !tag || !type || !n) refuse(what + ": cut short");
       const int per = nodes_of_type(static_cast<std::uint32_t>(*type));
-      bound(*n, size_t_bytes_ * (1 + std::max(per, 1)), fmt::format("$Elements block {} (entity {}, type {})", b + 1, *tag, *type));
-      if (per == 0 || !binary_skip(*n, size_t_bytes_ * (1 + per))) return;
+      if (*dim < 0 || *dim > 3) refuse(fmt::format("{}: dimension {} out of range", what, *dim));
+      if (per == 0) refuse(fmt::format("{}: element type {} is not one dualblock reads (1-31)", what, *type));
+      bound(*n, size_t_bytes_ * (1 + per), fmt::format("{} (entity {}, type {})", what, *tag, *type));
+      if (*n > *total - seen) refuse(fmt::format("{}: its {} elements exceed the {} $Elements declares", what, *n, *total));
+      seen += *n;
+      for (std::uint64_t e = 0; e < *n; ++e) {
+        need_size(what);
+        for (int k = 0; k < per; ++k) check_node_tag(need_size(what), what);
+      }
     }
-  }
-
-  // Version 2: a count, then one record per line (ASCII) or of at least `binary_bytes`.
-  void v2_counted(std::string_view section, std::string_view what, std::size_t ascii_bytes, std::size_t binary_bytes) {
-    const auto n = count();
-    if (!n) return;
-    bound(*n, binary_ ? binary_bytes : ascii_bytes, fmt::format("{} ({})", section, what));
+    if (seen != *total) refuse(fmt::format("$Elements: its blocks hold {} elements, not the {} it declares", seen, *total));
+    need_end("$Elements");
   }
 
   void v2_elements() {
-    const auto n = count();
-    if (!n) return;
-    bound(*n, binary_ ? 16 : 8, "$Elements");
-    if (binary_) return v2_binary_elements(*n);
-    for (std::uint64_t e = 0; e < *n; ++e) {
-      const auto tag = count(), type = count(), tags = count();
-      if (!tag || !type || !tags) return;
-      bound(*tags, 2, fmt::format("$Elements element {} (its tag count)", *tag));
-      const int per = nodes_of_type(*type);
-      if (per == 0 || !skip_tokens(*tags + per)) return;
+    const std::uint64_t n = need_count("$Elements (elements)");
+    bound(n, binary_ ? 16 : 8, "$Elements");
+    if (binary_) return v2_binary_elements(n);
+    for (std::uint64_t e = 0; e < n; ++e) {
+      const std::uint64_t tag = need_count("$Elements (element tag)"), type = need_count("$Elements (element type)");
+      const std::string what = fmt::format("$Elements element {}", tag);
+      const std::uint64_t tags = need_count(what + " (tag count)");
+      bound(tags, 2, what + " (its tag count)");
+      const int per = nodes_of_type(type);
+      if (per == 0) refuse(fmt::format("{}: element type {} is not one dualblock reads (1-31)", what, type));
+      for (std::uint64_t k = 0; k < tags; ++k) need_int(what + " (tag)");
+      for (int k = 0; k < per; ++k) check_node_tag(need_count(what + " (node)"), what);
     }
+    need_end("$Elements");
   }
 
   // Headers (type, elements following, tags) each followed by that many int records.
@@ -240,68 +421,77 @@ class Checker {
     for (std::uint64_t seen = 0; seen < total;) {
       const auto type = binary_value<std::int32_t>(), follow = binary_value<std::int32_t>(),
                  tags = binary_value<std::int32_t>();
-      if (!type || !follow || !tags || *follow <= 0 || *tags < 0) return;
+      if (!type || !follow || !tags) refuse("$Elements: an element header is cut short");
+      if (*follow <= 0 || *tags < 0) refuse(fmt::format("$Elements header: {} elements, {} tags", *follow, *tags));
       const int per = nodes_of_type(static_cast<std::uint32_t>(*type));
-      if (per == 0) return;
+      if (per == 0) refuse(fmt::format("$Elements header: element type {} is not one dualblock reads (1-31)", *type));
       const std::uint64_t record = 4 * (1 + static_cast<std::uint64_t>(*tags) + per);
       bound(static_cast<std::uint64_t>(*follow), record, fmt::format("$Elements header (type {}, {} tags)", *type, *tags));
-      if (!binary_skip(static_cast<std::uint64_t>(*follow), record)) return;
+      if (static_cast<std::uint64_t>(*follow) > total - seen)
+        refuse(fmt::format("$Elements header: {} elements exceed the {} declared", *follow, total));
+      for (std::int32_t e = 0; e < *follow; ++e) {
+        if (!binary_skip(1 + static_cast<std::uint64_t>(*tags), 4)) refuse("$Elements: an element is cut short");
+        for (int k = 0; k < per; ++k) {
+          const std::int32_t node = need_i32("$Elements (node)");
+          if (node < 0) refuse(fmt::format("$Elements: node {} is negative", node));
+          check_node_tag(static_cast<std::uint64_t>(node), "$Elements");
+        }
+      }
       seen += static_cast<std::uint64_t>(*follow);
     }
+    need_end("$Elements");
   }
 
   void entities() {
-    if (!v41()) return;
+    if (version_ < 3) return;
     if (binary_) return binary_entities();
     std::uint64_t counts[4];
-    for (auto& c : counts) {
-      const auto v = count();
-      if (!v) return;
-      c = *v;
-    }
     static constexpr const char* kKinds[] = {"points", "curves", "surfaces", "volumes"};
+    for (int d = 0; d < 4; ++d) counts[d] = need_count(fmt::format("$Entities ({})", kKinds[d]));
     for (int d = 0; d < 4; ++d) bound(counts[d], 8, fmt::format("$Entities ({})", kKinds[d]));
     for (int d = 0; d < 4; ++d)
       for (std::uint64_t i = 0; i < counts[d]; ++i) {
-        const auto tag = count();
-        if (!tag || !skip_tokens(d == 0 ? 3 : 6)) return;
-        const std::string what = fmt::format("$Entities {} {}", kKinds[d], *tag);
-        const auto physicals = count();
-        if (!physicals) return;
-        bound(*physicals, 2, what + " (physical tags)");
-        if (!skip_tokens(*physicals)) return;
+        const std::int64_t tag = need_int(fmt::format("$Entities {}", kKinds[d]));
+        const std::string what = fmt::format("$Entities {} {}", kKinds[d], tag);
+        need_numbers(d == 0 && v41() ? 3 : 6, what);  // 4.0 gives points a box too
+        const std::uint64_t physicals = need_count(what + " (physical tags)");
+        bound(physicals, 2, what + " (physical tags)");
+        for (std::uint64_t k = 0; k < physicals; ++k) need_int(what + " (physical tag)");
+        entities_[d].push_back(static_cast<std::uint64_t>(tag < 0 ? -tag : tag));
         if (d == 0) continue;
-        const auto bounding = count();
-        if (!bounding) return;
-        bound(*bounding, 2, what + " (bounding entities)");
-        if (!skip_tokens(*bounding)) return;
+        const std::uint64_t bounding = need_count(what + " (bounding entities)");
+        bound(bounding, 2, what + " (bounding entities)");
+        for (std::uint64_t k = 0; k < bounding; ++k) check_entity(d - 1, need_int(what + " (bounding entity)"), what);
       }
+    need_end("$Entities");
+  }
+
+  void check_entity(int dim, std::int64_t tag, const std::string& what) const {
+    const std::uint64_t t = static_cast<std::uint64_t>(tag < 0 ? -tag : tag);
+    if (std::find(entities_[dim].begin(), entities_[dim].end(), t) == entities_[dim].end())
+      refuse(fmt::format("{}: bounding entity {} of dimension {} is not in $Entities", what, tag, dim));
   }
 
   void binary_entities() {
     std::uint64_t counts[4];
-    for (auto& c : counts) {
-      const auto v = binary_size();
-      if (!v) return;
-      c = *v;
-    }
     static constexpr const char* kKinds[] = {"points", "curves", "surfaces", "volumes"};
+    for (int d = 0; d < 4; ++d) counts[d] = need_size(fmt::format("$Entities ({})", kKinds[d]));
     for (int d = 0; d < 4; ++d) bound(counts[d], 28, fmt::format("$Entities ({})", kKinds[d]));
     for (int d = 0; d < 4; ++d)
       for (std::uint64_t i = 0; i < counts[d]; ++i) {
-        const auto tag = binary_value<std::int32_t>();
-        if (!tag || !binary_skip(d == 0 ? 3 : 6, 8)) return;
-        const std::string what = fmt::format("$Entities {} {}", kKinds[d], *tag);
-        const auto physicals = binary_size();
-        if (!physicals) return;
-        bound(*physicals, 4, what + " (physical tags)");
-        if (!binary_skip(*physicals, 4)) return;
+        const std::int32_t tag = need_i32(fmt::format("$Entities {}", kKinds[d]));
+        const std::string what = fmt::format("$Entities {} {}", kKinds[d], tag);
+        if (!binary_skip(d == 0 ? 3 : 6, 8)) refuse(what + ": cut short");
+        const std::uint64_t physicals = need_size(what + " (physical tags)");
+        bound(physicals, 4, what + " (physical tags)");
+        if (!binary_skip(physicals, 4)) refuse(what + ": cut short");
+        entities_[d].push_back(static_cast<std::uint64_t>(tag < 0 ? -static_cast<std::int64_t>(tag) : tag));
         if (d == 0) continue;
-        const auto bounding = binary_size();
-        if (!bounding) return;
-        bound(*bounding, 4, what + " (bounding entities)");
-        if (!binary_skip(*bounding, 4)) return;
+        const std::uint64_t bounding = need_size(what + " (bounding entities)");
+        bound(bounding, 4, what + " (bounding entities)");
+        for (std::uint64_t k = 0; k < bounding; ++k) check_entity(d - 1, need_i32(what + " (bounding entity)"), what);
       }
+    need_end("$Entities");
   }
 
   void physical_names() {

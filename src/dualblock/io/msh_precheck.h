@@ -1,9 +1,12 @@
 #pragma once
-// gmsh's .msh reader allocates by the counts a file declares before it reads the data: a 100-byte
-// file declaring 3e8 nodes takes 7 GB and half a minute to fail. check_msh_counts reads the file
-// first and refuses any count ($Entities, $Nodes, $Elements and their blocks, physical tags,
-// $PhysicalNames, $NodeData/$ElementData) larger than the bytes left after it can hold.
-// ASCII and binary, versions 2.x and 4.1 (4.0: the section counts only).
+// gmsh's .msh reader allocates by the counts a file declares before it reads the data (a 100-byte
+// file declaring 3e8 nodes took 7 GB and half a minute to fail), and gmsh 4.8 corrupts its heap on
+// files whose layout does not match their version line. check_msh_counts reads the file first and
+// refuses what gmsh would misread: a version gmsh does not write; any count larger than the bytes
+// after it can hold; blocks that do not add up to their section's count; node tags outside the
+// section's range; elements naming nodes that are not there; bounding entities not in $Entities;
+// element types other than 1-31; a section whose data does not end at its $End marker. Versions
+// 2.x, 4.0 and 4.1, ASCII and binary (binary 4.0 is refused).
 #include <filesystem>
 #include <string>
 #include <string_view>

@@ -165,7 +165,7 @@ TEST(CliRobust, EndlessGeoIsStopped) {
   const auto geo = dir.write("loop.geo", std::string(kCube) + "For i In {0:1e15}\n  x = i;\nEndFor\n");
   const CliRun run = run_cli("info " + geo.string() + " --geo-time-limit 1");
   EXPECT_EQ(run.code, 3) << run.output;
-  EXPECT_TRUE(contains(run.output, "did not finish reading the script in 1 s")) << run.output;
+  EXPECT_TRUE(contains(run.output, "did not finish reading it in 1 s")) << run.output;
   EXPECT_LT(run.seconds, 20);
 }
 

@@ -32,12 +32,13 @@ Physical Surface("skin") = {1:6};
 Mesh.MeshSizeMax = 0.8;
 )";
 
-// gmsh's own writer: 2.2 and 4.1, ASCII and binary, with physical groups.
+// gmsh's own writer: 2.2, 4.0 and 4.1, ASCII and binary, with physical groups.
 TEST(MshPrecheck, WhatGmshWritesIsAcceptedAndLoads) {
   TempDir dir;
   const fs::path geo = dir.write("box.geo", kBoxGeo);
-  for (const char* format : {"msh22", "msh41"})
+  for (const char* format : {"msh22", "msh40", "msh41"})
     for (const char* binary : {"", " -bin"}) {
+      if (std::string(format) == "msh40" && *binary) continue;  // gmsh writes no binary 4.0
       const fs::path out = dir.path() / (std::string(format) + (*binary ? "_bin" : "") + ".msh");
       const std::string cmd = "gmsh -3 -v 0 -format " + std::string(format) + binary + " '" + geo.string() + "' -o '" +
                               out.string() + "' >/dev/null 2>&1";
@@ -114,6 +115,58 @@ TEST(MshPrecheck, LoadRefusesAHundredByteFileDeclaringMillionsOfNodes) {
   ASSERT_FALSE(model.ok());
   EXPECT_NE(model.error().message.find(file.string() + ":5: $Nodes: 300000000 declared"), std::string::npos)
       << model.error().message;
+}
+
+// A version 2 file labelled 4.1 (found by the msh_loader fuzz target; gmsh 4.8 aborts on it): its
+// layout does not match its counts, and the precheck says where.
+TEST(MshPrecheck, ALayoutThatDoesNotMatchItsVersionIsRefused) {
+  const fs::path file = fs::path(DUALBLOCK_TEST_DATA_DIR) / "corrupt" / "v2_layout_as_41.msh";
+  const auto model = load_model(file);
+  ASSERT_FALSE(model.ok());
+  EXPECT_EQ(model.error().message, file.string() + ":13: $Nodes block 2: node tag 1 is outside [0, 0]");
+}
+
+// The same labelled 4.0: gmsh 4.8 crashes on it, or reads it and corrupts its heap (a crash later).
+TEST(MshPrecheck, TheSameLabelled40IsRefusedToo) {
+  const fs::path file = fs::path(DUALBLOCK_TEST_DATA_DIR) / "corrupt" / "v2_layout_as_40.msh";
+  const auto model = load_model(file);
+  ASSERT_FALSE(model.ok());
+  EXPECT_EQ(model.error().message, file.string() + ":12: $Nodes block 1: its 2 nodes exceed the 1 $Nodes declares");
+  TempDir dir;
+  const fs::path geo = dir.write("box.geo", kBoxGeo);
+  EXPECT_TRUE(load_model(geo).ok());
+}
+
+TEST(MshPrecheck, StructureAgainstCountsAndTags) {
+  const std::string head = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
+  const std::string nodes = "$Nodes\n1 3 1 3\n2 1 0 3\n1\n2\n3\n0 0 0\n1 0 0\n0 1 0\n$EndNodes\n";
+  EXPECT_NE(refusal("$MeshFormat\n4.2 0 8\n$EndMeshFormat\n").find("version '4.2' is not one gmsh writes"),
+            std::string::npos);
+  EXPECT_NE(refusal("$MeshFormat\n4 1 8\n").find("binary version 4.0 is not read"), std::string::npos);
+  EXPECT_NE(refusal(head + "$Nodes\n1 3 1 3\n2 1 0 2\n1\n2\n0 0 0\n1 0 0\n$EndNodes\n")
+                .find("its blocks hold 2 nodes, not the 3 it declares"),
+            std::string::npos);
+  EXPECT_NE(refusal(head + "$Nodes\n1 3 1 3\n2 1 0 3\n1\n2\n7\n0 0 0\n1 0 0\n0 1 0\n$EndNodes\n")
+                .find("node tag 7 is outside [1, 3]"),
+            std::string::npos);
+  EXPECT_NE(refusal(head + "$Nodes\n1 3 1 3\n2 1 0 3\n1\n2\n3\n0 0 x\n1 0 0\n0 1 0\n$EndNodes\n")
+                .find("expected a number, found 'x'"),
+            std::string::npos);
+  EXPECT_NE(refusal(head + nodes + "$Elements\n1 1 1 1\n2 1 2 1\n1 1 2 9\n$EndElements\n")
+                .find("node 9 is outside the node tags [1, 3]"),
+            std::string::npos);
+  EXPECT_NE(refusal(head + nodes + "$Elements\n1 1 1 1\n2 1 2 1\n1 1 2 3 4\n$EndElements\n")
+                .find("'4' follows, not $EndElements"),
+            std::string::npos);
+  EXPECT_NE(refusal(head + nodes + "$Elements\n1 1 1 1\n2 1 77 1\n1 1 2 3\n$EndElements\n")
+                .find("element type 77 is not one dualblock reads"),
+            std::string::npos);
+  EXPECT_NE(refusal(head + "$Entities\n1 1 0 0\n1 0 0 0 0\n1 0 0 0 1 0 0 0 2 1 -5\n$EndEntities\n")
+                .find("bounding entity -5 of dimension 0 is not in $Entities"),
+            std::string::npos);
+  EXPECT_EQ(refusal(head + "$Entities\n2 1 0 0\n1 0 0 0 0\n2 1 0 0 0\n1 0 0 0 1 0 0 0 2 1 -2\n$EndEntities\n" + nodes +
+                    "$Elements\n1 1 1 1\n2 1 2 1\n1 1 2 3\n$EndElements\n"),
+            "");
 }
 
 }  // namespace

@@ -167,7 +167,7 @@ TEST(GeoSafety, LoadLimits) {
   timed.geo_time_limit_s = 0.5;
   model = load_model(loop, timed);
   ASSERT_FALSE(model.ok());
-  EXPECT_TRUE(contains(model.error().message, "did not finish reading the script in 0.5 s")) << model.error().message;
+  EXPECT_TRUE(contains(model.error().message, "did not finish reading it in 0.5 s")) << model.error().message;
 }
 
 }  // namespace
