@@ -24,3 +24,8 @@ find_library(CGNS_LIBRARY cgns REQUIRED)
 find_path(CGNS_INCLUDE_DIR cgnslib.h REQUIRED)
 target_include_directories(dualblock_core PRIVATE ${CGNS_INCLUDE_DIR})
 target_link_libraries(dualblock_core PRIVATE ${CGNS_LIBRARY})
+# libexodusii (netCDF) for the Exodus II hex mesh export; Debian ships neither a CMake config nor a .pc.
+find_library(EXODUS_LIBRARY NAMES exoIIv2c exodus REQUIRED)
+find_path(EXODUS_INCLUDE_DIR exodusII.h REQUIRED)
+target_include_directories(dualblock_core PUBLIC ${EXODUS_INCLUDE_DIR})
+target_link_libraries(dualblock_core PUBLIC ${EXODUS_LIBRARY})

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "dualblock/io/cgns_writer.h"
+#include "dualblock/io/exodus_writer.h"
 #include "dualblock/io/medit_hex_writer.h"
 #include "dualblock/io/msh_writer.h"
 #include "dualblock/io/vtu_writer.h"
@@ -13,7 +14,7 @@
 namespace dualblock {
 
 const std::vector<std::string>& hex_export_extensions() {
-  static const std::vector<std::string> extensions = {".vtu", ".msh", ".mesh", ".cgns"};
+  static const std::vector<std::string> extensions = {".vtu", ".msh", ".mesh", ".cgns", ".exo"};
   return extensions;
 }
 
@@ -29,6 +30,7 @@ Status export_hex_mesh(const std::filesystem::path& path, const HexMeshExport& d
   if (ext == ".msh") return write_hex_msh(path, *data.mesh, data.geometry);
   if (ext == ".mesh") return write_hex_medit(path, *data.mesh);
   if (ext == ".cgns") return write_hex_cgns(path, *data.mesh, data.geometry);
+  if (ext == ".exo") return write_hex_exodus(path, *data.mesh, data.geometry, data.scaled_jacobian);
   return input_error(fmt::format("{}: unknown hex mesh format '{}' (known: {})", path.string(), ext,
                                  fmt::join(hex_export_extensions(), " ")));
 }

@@ -4,6 +4,7 @@
 //   .msh   gmsh 4.1 ASCII, an entity and a physical group per block and per surface  io/msh_writer.h
 //   .mesh  MEDIT ASCII (MeshVersionFormatted 2)                         io/medit_hex_writer.h
 //   .cgns  CGNS/HDF5, a structured zone per block with 1-to-1 connections  io/cgns_writer.h
+//   .exo   Exodus II (netCDF), an element block per block, side sets per surface, node sets per curve  io/exodus_writer.h
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -18,7 +19,7 @@ namespace dualblock {
 struct HexMeshExport {
   const HexMesh* mesh = nullptr;
   // Per hex (#hexes): the scaled Jacobian, written as VTU cell data. Null: the array is absent
-  // (the writers do not compute quality). Ignored by the other formats.
+  // (the writers do not compute quality). Written by .vtu and .exo; ignored by the other formats.
   const std::vector<double>* scaled_jacobian = nullptr;
   // Names the surfaces by their source_tag (.msh physical names, CGNS families). Null: by index.
   const GeometryModel* geometry = nullptr;
@@ -29,7 +30,7 @@ struct HexMeshExport {
 // ones), an unwritable path, or a mesh whose arrays disagree (see check_hex_mesh).
 Status export_hex_mesh(const std::filesystem::path& path, const HexMeshExport& data);
 
-// The extensions export_hex_mesh knows, with the dot: {".vtu", ".msh", ".mesh", ".cgns"}.
+// The extensions export_hex_mesh knows, with the dot: {".vtu", ".msh", ".mesh", ".cgns", ".exo"}.
 const std::vector<std::string>& hex_export_extensions();
 
 // Shared by the writers. O(#hexes + #quads + block nodes).

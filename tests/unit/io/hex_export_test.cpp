@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cgnslib.h>
+#include <exodusII.h>
 
 #include "dualblock/io/cgns_writer.h"
 #include "dualblock/io/medit_hex_writer.h"
@@ -597,7 +598,7 @@ TEST(HexExport, EveryFormatIsDeterministic) {
   TempDir dir;
   const HexMesh mesh = rotated_blocks();
   const std::vector<double> sj = scaled_jacobians(mesh);
-  for (const std::string ext : {".vtu", ".msh", ".mesh"}) {
+  for (const std::string ext : {".vtu", ".msh", ".mesh", ".exo"}) {
     const fs::path a = dir.path() / ("a" + ext), b = dir.path() / ("b" + ext);
     ASSERT_TRUE(export_hex_mesh(a, {&mesh, &sj, nullptr}).ok()) << ext;
     ASSERT_TRUE(export_hex_mesh(b, {&mesh, &sj, nullptr}).ok()) << ext;
@@ -626,7 +627,7 @@ TEST(HexExport, UnwritablePathsAreErrorsNamingThePathAndLeaveNoFile) {
   TempDir dir;
   const HexMesh mesh = two_blocks();
   fs::create_directories(dir.path() / "folder.vtu");
-  for (const std::string ext : {".vtu", ".msh", ".mesh", ".cgns"}) {
+  for (const std::string ext : {".vtu", ".msh", ".mesh", ".cgns", ".exo"}) {
     const fs::path path = dir.path() / "missing" / ("part" + ext);
     const Status s = export_hex_mesh(path, {&mesh, nullptr, nullptr});
     ASSERT_FALSE(s.ok()) << ext;
@@ -644,7 +645,7 @@ TEST(HexExport, InconsistentMeshesAreErrorsInEveryFormat) {
   TempDir dir;
   HexMesh mesh = two_blocks();
   mesh.hexes[3][5] = 1000;
-  for (const std::string ext : {".vtu", ".msh", ".mesh", ".cgns"}) {
+  for (const std::string ext : {".vtu", ".msh", ".mesh", ".cgns", ".exo"}) {
     const fs::path path = dir.path() / ("part" + ext);
     const Status s = export_hex_mesh(path, {&mesh, nullptr, nullptr});
     ASSERT_FALSE(s.ok()) << ext;
@@ -662,6 +663,169 @@ TEST(HexExport, AnEmptyMeshWritesEmptyFiles) {
     EXPECT_TRUE(export_hex_mesh(dir.path() / ("empty" + ext), {&mesh, nullptr, nullptr}).ok()) << ext;
   const auto keys = vtk_check(dir, dir.path() / "empty.vtu");
   EXPECT_EQ(keys.at("cells"), "0");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Exodus II, read back with libexodusii itself (VTK's reader checks it in python/tests).
+
+struct ExodusFile {
+  int id = -1;
+  explicit ExodusFile(const fs::path& path) {
+    int cpu = 8, io = 0;
+    float version = 0;
+    id = ex_open(path.c_str(), EX_READ, &cpu, &io, &version);
+  }
+  ~ExodusFile() {
+    if (id >= 0) ex_close(id);
+  }
+};
+
+// The lattice's curves: one per lattice edge line, as the surfaces of lattice_mesh see it; every
+// node on two or three box faces is on curve 0 or vertex 0 (lattice_mesh classifies them so).
+GeometryModel one_curve_geometry() {
+  GeometryModel g = six_surfaces();
+  g.vertices.resize(1);
+  g.curves.resize(1);
+  g.curves[0].vertices = {GeomVertexId(0)};
+  g.curves[0].source_tag = 7;
+  g.vertices[0].curves = {CurveId(0)};
+  return g;
+}
+
+TEST(HexExportExodus, ReadsBackBlocksSideSetsNodeSetsAndQuality) {
+  TempDir dir;
+  const HexMesh mesh = rotated_blocks();
+  const std::vector<double> sj = scaled_jacobians(mesh);
+  const GeometryModel geometry = one_curve_geometry();
+  const fs::path path = dir.path() / "part.exo";
+  ASSERT_TRUE(export_hex_mesh(path, {&mesh, &sj, &geometry}).ok());
+  EXPECT_EQ(files_in(dir.path()), std::vector<std::string>{"part.exo"});
+  ExodusFile file(path);
+  ASSERT_GE(file.id, 0);
+  char title[MAX_LINE_LENGTH + 1] = {};
+  int dim = 0, nodes = 0, elements = 0, blocks = 0, node_sets = 0, side_sets = 0;
+  ASSERT_GE(ex_get_init(file.id, title, &dim, &nodes, &elements, &blocks, &node_sets, &side_sets), 0);
+  EXPECT_EQ(dim, 3);
+  EXPECT_EQ(std::size_t(nodes), mesh.points.size());
+  EXPECT_EQ(std::size_t(elements), mesh.hexes.size());
+  EXPECT_EQ(blocks, 2);
+  EXPECT_EQ(side_sets, 6);
+  EXPECT_EQ(node_sets, 1);
+  std::vector<double> x(nodes), y(nodes), z(nodes);
+  ASSERT_GE(ex_get_coord(file.id, x.data(), y.data(), z.data()), 0);
+  for (int p = 0; p < nodes; ++p) {
+    EXPECT_EQ(x[p], mesh.points[p][0]);
+    EXPECT_EQ(y[p], mesh.points[p][1]);
+    EXPECT_EQ(z[p], mesh.points[p][2]);
+  }
+  std::vector<int> element_map(elements);
+  ASSERT_GE(ex_get_id_map(file.id, EX_ELEM_MAP, element_map.data()), 0);
+  std::vector<int> block_ids(blocks);
+  ASSERT_GE(ex_get_ids(file.id, EX_ELEM_BLOCK, block_ids.data()), 0);
+  EXPECT_EQ(block_ids, (std::vector<int>{1, 2}));
+  int element = 0;
+  for (int b = 0; b < blocks; ++b) {
+    char type[MAX_STR_LENGTH + 1] = {}, name[MAX_STR_LENGTH + 1] = {};
+    int count = 0, per = 0, edges = 0, faces = 0, attributes = 0;
+    ASSERT_GE(ex_get_block(file.id, EX_ELEM_BLOCK, block_ids[b], type, &count, &per, &edges, &faces, &attributes), 0);
+    ASSERT_GE(ex_get_name(file.id, EX_ELEM_BLOCK, block_ids[b], name), 0);
+    EXPECT_STREQ(type, "HEX8");
+    EXPECT_EQ(std::string(name), "block_" + std::to_string(b));
+    EXPECT_EQ(count, 12);
+    EXPECT_EQ(per, 8);
+    std::vector<int> connectivity(std::size_t(count) * 8);
+    ASSERT_GE(ex_get_conn(file.id, EX_ELEM_BLOCK, block_ids[b], connectivity.data(), nullptr, nullptr), 0);
+    std::vector<double> values(count);
+    ASSERT_GE(ex_get_var(file.id, 1, EX_ELEM_BLOCK, 1, block_ids[b], count, values.data()), 0);
+    for (int e = 0; e < count; ++e, ++element) {
+      const std::uint32_t h = std::uint32_t(element_map[element] - 1);
+      ASSERT_LT(h, mesh.hexes.size());
+      EXPECT_EQ(mesh.hex_block[h], std::uint32_t(b));
+      for (int k = 0; k < 8; ++k) EXPECT_EQ(std::uint32_t(connectivity[8 * e + k] - 1), mesh.hexes[h][k]);
+      EXPECT_EQ(values[e], sj[h]);
+    }
+  }
+  // Side sets: each boundary quad once, on its surface, as the hex side with its corners.
+  constexpr int kSides[6][4] = {{0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {0, 4, 7, 3}, {0, 3, 2, 1}, {4, 5, 6, 7}};
+  std::vector<int> set_ids(side_sets);
+  ASSERT_GE(ex_get_ids(file.id, EX_SIDE_SET, set_ids.data()), 0);
+  EXPECT_EQ(set_ids, (std::vector<int>{1, 2, 3, 4, 5, 6}));
+  std::set<std::array<std::uint32_t, 4>> quads;
+  for (const BoundaryQuad& q : mesh.boundary) {
+    auto key = q.nodes;
+    std::sort(key.begin(), key.end());
+    quads.insert(key);
+  }
+  std::size_t sides_read = 0;
+  for (int s = 0; s < side_sets; ++s) {
+    char name[MAX_STR_LENGTH + 1] = {};
+    ASSERT_GE(ex_get_name(file.id, EX_SIDE_SET, set_ids[s], name), 0);
+    EXPECT_EQ(std::string(name), "surface_" + std::to_string(10 + s));
+    int count = 0, factors = 0;
+    ASSERT_GE(ex_get_set_param(file.id, EX_SIDE_SET, set_ids[s], &count, &factors), 0);
+    const auto expected = std::count_if(mesh.boundary.begin(), mesh.boundary.end(),
+                                        [&](const BoundaryQuad& q) { return q.surface.value == std::uint32_t(s); });
+    EXPECT_EQ(count, expected);
+    std::vector<int> elements(count), sides(count);
+    ASSERT_GE(ex_get_set(file.id, EX_SIDE_SET, set_ids[s], elements.data(), sides.data()), 0);
+    for (int k = 0; k < count; ++k) {
+      const auto& hex = mesh.hexes[element_map[elements[k] - 1] - 1];
+      ASSERT_GE(sides[k], 1);
+      ASSERT_LE(sides[k], 6);
+      std::array<std::uint32_t, 4> key;
+      for (int c = 0; c < 4; ++c) key[c] = hex[kSides[sides[k] - 1][c]];
+      std::sort(key.begin(), key.end());
+      EXPECT_EQ(quads.erase(key), 1u) << "side set " << set_ids[s] << " entry " << k;
+      ++sides_read;
+    }
+  }
+  EXPECT_EQ(sides_read, mesh.boundary.size());
+  EXPECT_TRUE(quads.empty());
+  // The node set of curve 0 (tag 7): the nodes on the curve and on its vertex.
+  int ns_id = 0, count = 0, factors = 0;
+  ASSERT_GE(ex_get_ids(file.id, EX_NODE_SET, &ns_id), 0);
+  EXPECT_EQ(ns_id, 1);
+  char name[MAX_STR_LENGTH + 1] = {};
+  ASSERT_GE(ex_get_name(file.id, EX_NODE_SET, ns_id, name), 0);
+  EXPECT_STREQ(name, "curve_7");
+  ASSERT_GE(ex_get_set_param(file.id, EX_NODE_SET, ns_id, &count, &factors), 0);
+  std::vector<int> set_nodes(count);
+  ASSERT_GE(ex_get_set(file.id, EX_NODE_SET, ns_id, set_nodes.data(), nullptr), 0);
+  std::vector<int> expected;
+  for (std::size_t p = 0; p < mesh.point_on.size(); ++p)
+    if (mesh.point_on[p].dim <= 1) expected.push_back(int(p + 1));
+  EXPECT_EQ(set_nodes, expected);
+  EXPECT_EQ(expected.size(), 4u * (5 + 4 + 3) - 16);  // the box's 12 edges share its 8 corners
+}
+
+TEST(HexExportExodus, WithoutGeometryOrQualityThereAreNoNodeSetsNorVariables) {
+  TempDir dir;
+  const HexMesh mesh = two_blocks();
+  const fs::path path = dir.path() / "part.EXO";
+  ASSERT_TRUE(export_hex_mesh(path, {&mesh, nullptr, nullptr}).ok());
+  ExodusFile file(path);
+  ASSERT_GE(file.id, 0);
+  EXPECT_EQ(ex_inquire_int(file.id, EX_INQ_NODE_SETS), 0);
+  EXPECT_EQ(ex_inquire_int(file.id, EX_INQ_SIDE_SETS), 6);
+  EXPECT_EQ(ex_inquire_int(file.id, EX_INQ_TIME), 0);
+  char name[MAX_STR_LENGTH + 1] = {};
+  ASSERT_GE(ex_get_name(file.id, EX_SIDE_SET, 1, name), 0);
+  EXPECT_STREQ(name, "surface_0");
+}
+
+TEST(HexExportExodus, AnExistingFileIsReplacedAndALinkIsNotWrittenThrough) {
+  TempDir dir;
+  const HexMesh mesh = two_blocks();
+  const fs::path victim = dir.path() / "victim.txt";
+  std::ofstream(victim) << "keep";
+  const fs::path path = dir.path() / "part.exo";
+  fs::create_symlink(victim, path);
+  ASSERT_TRUE(export_hex_mesh(path, {&mesh, nullptr, nullptr}).ok());
+  EXPECT_EQ(read_all(victim), "keep");
+  EXPECT_FALSE(fs::is_symlink(path));
+  ExodusFile file(path);
+  EXPECT_GE(file.id, 0);
+  EXPECT_EQ(files_in(dir.path()), (std::vector<std::string>{"part.exo", "victim.txt"}));
 }
 
 }  // namespace
