@@ -11,6 +11,7 @@ endif()
 
 option(DUALBLOCK_BUILD_TESTS "Build the tests" ON)
 option(DUALBLOCK_BUILD_BENCH "Build the benchmarks" ON)
+option(DUALBLOCK_BUILD_PYTHON "Build the Python module (python/, pybind11)" ON)
 
 # Debian packages only (scripts/setup installs them).
 find_package(Threads REQUIRED)
@@ -29,6 +30,10 @@ set_target_properties(gmsh::gmsh PROPERTIES IMPORTED_LOCATION "${GMSH_LIBRARY}"
 add_subdirectory(src)
 add_subdirectory(apps/server)
 add_subdirectory(apps/cli)
+if(DUALBLOCK_BUILD_PYTHON)
+  # The core goes into a shared Python module.
+  set_property(TARGET dualblock_core PROPERTY POSITION_INDEPENDENT_CODE ON)
+endif()
 
 if(DUALBLOCK_BUILD_TESTS)
   enable_testing()
@@ -36,4 +41,8 @@ if(DUALBLOCK_BUILD_TESTS)
 endif()
 if(DUALBLOCK_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+# After tests/: the Python tests use DUALBLOCK_SHARED_DIR.
+if(DUALBLOCK_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()

@@ -32,3 +32,7 @@ endif()
 add_executable(bench_blocks blocks_bench.cpp)
 target_link_libraries(bench_blocks PRIVATE dualblock_core)
 target_compile_definitions(bench_blocks PRIVATE DUALBLOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# report.html's hex mesh picture at 100k hexes (issue 22: <= 1 s).
+add_executable(bench_report report_bench.cpp)
+target_link_libraries(bench_report PRIVATE dualblock_core)

@@ -229,13 +229,14 @@ int run_sheet(const std::string& model_path, std::optional<std::size_t> tets, co
   return kExitOk;
 }
 
-int write_report(const fs::path& out_dir, const nlohmann::json& report) {
+// report.json and report.html (with pictures of the session's stages when `state` is given).
+int write_report(const fs::path& out_dir, const nlohmann::json& report, const SessionState* state = nullptr) {
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) return report_error(input_error(out_dir.string() + ": cannot create the folder: " + ec.message()));
   if (auto ok = write_file_atomically(out_dir / "report.json", report.dump(2) + "\n"); !ok) return report_error(ok.error());
   const std::string title = "dualblock report: " + report.value("model", nlohmann::json::object()).value("path", std::string("session"));
-  if (auto ok = write_file_atomically(out_dir / "report.html", format_report_html(report, title)); !ok)
+  if (auto ok = write_file_atomically(out_dir / "report.html", format_report_html(report, title, state)); !ok)
     return report_error(ok.error());
   return kExitOk;
 }
@@ -262,7 +263,7 @@ int run_journal_command(const std::string& journal, const std::string& out_dir, 
                        {"message", result.failed_message}};
   // What ran before a failure is kept: its report and sheets are still written.
   if (!out_dir.empty()) {
-    if (int rc = write_report(out_dir, report); rc != kExitOk) return rc;
+    if (int rc = write_report(out_dir, report, &session.state()); rc != kExitOk) return rc;
     if (!session.sheets().empty()) {
       std::vector<SheetSurfaceRef> all;
       for (const auto& s : session.sheets()) {
@@ -312,9 +313,9 @@ int run_demo(const std::string& out_dir, const CommonOptions& common) {
   }
   std::cout << format_model_report(report);
   std::cout << "\nwritten in " << out.string() << "/:\n"
-            << "  part.vtu part.msh part.cgns   the hex mesh (ParaView, gmsh, CFD solvers)\n"
+            << "  part.vtu part.msh part.cgns part.exo   the hex mesh (ParaView, gmsh, CFD and FEM solvers)\n"
             << "  blocks.vtk zones.vtk sheets.vtk   blocks, dual zones, sheets (ParaView)\n"
-            << "  report.html report.json       the report (open report.html in a browser)\n"
+            << "  report.html report.json       the report (open report.html in a browser: blocks, hexes)\n"
             << "  demo.jsonl part.geo           the journal and the part: dualblock run " << (out / kDemoJournalName).string()
             << "\n"
             << "next: dualblock serve " << (out / kDemoModelName).string()

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "dualblock/session/report_pictures.h"
+
 namespace dualblock {
 
 namespace {
@@ -82,7 +84,10 @@ std::string histogram_svg(const json& histogram) {
 
 }  // namespace
 
-std::string format_report_html(const json& report, const std::string& title) {
+std::string format_report_html(const json& report, const std::string& title) { return format_report_html(report, title, nullptr); }
+
+std::string format_report_html(const json& report, const std::string& title, const SessionState* state) {
+  const ReportPictures pictures = state ? draw_report_pictures(*state) : ReportPictures{};
   std::string out;
   out += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n";
   out += fmt::format("<title>{}</title>\n", escape(title));
@@ -90,7 +95,7 @@ std::string format_report_html(const json& report, const std::string& title) {
       "<style>body{font-family:system-ui,sans-serif;max-width:960px;margin:2em auto;color:#222}"
       "table{border-collapse:collapse;margin:.5em 0}th,td{padding:.2em .8em;border-bottom:1px solid #ddd;"
       "text-align:left}th{font-weight:600}.ok{color:#1e8449}.bad{color:#c0392b}h2{margin-top:1.5em}"
-      "code{background:#f4f4f4;padding:0 .3em}</style></head><body>\n";
+      "code{background:#f4f4f4;padding:0 .3em}figure.picture{margin:.5em 0}figure.picture svg{max-width:100%;height:auto}</style></head><body>\n";
   out += fmt::format("<h1>{}</h1>\n", escape(title));
   if (report.contains("error") && report.at("error").is_object()) {
     const json& e = report.at("error");
@@ -152,6 +157,7 @@ std::string format_report_html(const json& report, const std::string& title) {
     out += key_table(report.at("blocks"), {{"count", "blocks"}, {"nodes", "nodes"}, {"faces", "faces"},
                                            {"boundary_faces", "boundary faces"}, {"min_corner_jacobian", "min corner scaled Jacobian"},
                                            {"conforming", "conforming"}});
+    if (!pictures.blocks.svg.empty()) out += "<figure class=\"picture\">\n" + pictures.blocks.svg + "</figure>\n";
   }
   if (report.contains("hex")) {
     const json& h = report.at("hex");
@@ -159,6 +165,7 @@ std::string format_report_html(const json& report, const std::string& title) {
     out += key_table(h, {{"cells", "hexes"}, {"nodes", "nodes"}, {"min_scaled_jacobian", "min scaled Jacobian"},
                          {"mean_scaled_jacobian", "mean scaled Jacobian"}, {"inverted", "inverted hexes"},
                          {"max_boundary_distance", "max boundary distance"}});
+    if (!pictures.hex.svg.empty()) out += "<figure class=\"picture\">\n" + pictures.hex.svg + "</figure>\n";
     if (h.contains("histogram")) {
       out += "<h3>Scaled Jacobian</h3>\n";
       out += histogram_svg(h.at("histogram"));

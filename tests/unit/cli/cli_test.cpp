@@ -195,12 +195,23 @@ TEST(Cli, DemoWritesItsReport) {
   EXPECT_EQ(report.at("validity").at("valid"), true);
   EXPECT_EQ(report.at("blocks").at("count"), 4);
   EXPECT_EQ(report.at("hex").at("inverted"), 0);
-  for (const char* name : {"demo.jsonl", "part.geo", "part.vtu", "part.msh", "part.cgns", "blocks.vtk", "zones.vtk",
-                           "sheets.vtk", "report.json", "report.html"})
+  for (const char* name : {"demo.jsonl", "part.geo", "part.vtu", "part.msh", "part.cgns", "part.exo", "blocks.vtk",
+                           "zones.vtk", "sheets.vtk", "report.json", "report.html"})
     EXPECT_TRUE(std::filesystem::exists(dir.path() / "demo" / name)) << name;
   std::ifstream html(dir.path() / "demo" / "report.html");
   const std::string page{std::istreambuf_iterator<char>(html), std::istreambuf_iterator<char>()};
   EXPECT_TRUE(contains(page, "<svg")) << "the histogram is an inline SVG";
+  // The pictures: every block boundary face and every boundary quad once, the singular lines in both views.
+  EXPECT_TRUE(contains(page, "aria-label=\"block structure\""));
+  EXPECT_TRUE(contains(page, "aria-label=\"hex mesh coloured by scaled Jacobian\""));
+  const auto occurrences = [&](const std::string& part) {
+    std::size_t n = 0;
+    for (auto at = page.find(part); at != std::string::npos; at = page.find(part, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(occurrences("<polygon "), report.at("blocks").at("boundary_faces").get<std::size_t>() +
+                                          report.at("hex").at("boundary_quads").get<std::size_t>());
+  EXPECT_EQ(occurrences("class=\"singular\""), 2 * report.at("singularity").at("lines").get<std::size_t>());
   EXPECT_TRUE(contains(page, "valid</b>: 16 dual zones"));
   EXPECT_FALSE(contains(page, "<script"));  // self-contained, no script
   // The summary says where to look next.
