@@ -74,6 +74,7 @@ class PySession {
     Status ok = Ok{};
     {
       py::gil_scoped_release release;
+      const std::lock_guard<std::mutex> lock(busy_);
       ok = session_->execute(command, base_dir);
     }
     if (!ok) raise(ok.error());
@@ -83,6 +84,7 @@ class PySession {
     JournalRunResult result;
     {
       py::gil_scoped_release release;
+      const std::lock_guard<std::mutex> lock(busy_);
       result = dualblock::run_journal(*session_, path);
     }
     if (!result.status) raise(result.status.error());
@@ -93,30 +95,47 @@ class PySession {
     return std::exchange(messages_->warnings, {});
   }
 
-  std::string report_json() const { return session_->report().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace); }
+  // Readers take the lock too: another Python thread may be running a command (the GIL is released).
+  std::string report_json() const {
+    const std::lock_guard<std::mutex> lock(busy_);
+    return session_->report().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  }
   std::string journal_json() const {
+    const std::lock_guard<std::mutex> lock(busy_);
     return nlohmann::json(session_->journal()).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   }
   std::string report_html(const std::string& title) const {
+    const std::lock_guard<std::mutex> lock(busy_);
     return format_report_html(session_->report(), title, &session_->state());
   }
-  bool can_undo() const { return session_->can_undo(); }
-  bool can_redo() const { return session_->can_redo(); }
+  bool can_undo() const {
+    const std::lock_guard<std::mutex> lock(busy_);
+    return session_->can_undo();
+  }
+  bool can_redo() const {
+    const std::lock_guard<std::mutex> lock(busy_);
+    return session_->can_redo();
+  }
 
   std::shared_ptr<const Model> model() const {
+    const std::lock_guard<std::mutex> lock(busy_);
     if (!session_->state().model) raise(input_error("no model is loaded (run 'load' first)"));
     return session_->state().model;
   }
   std::shared_ptr<const HexStage> hex() const {
+    const std::lock_guard<std::mutex> lock(busy_);
     if (!session_->state().hex) raise(input_error("no hex mesh (run 'hex' first)"));
     return session_->state().hex;
   }
-  const SessionSheet& sheet(std::uint64_t id) const {
+  // A copy of the sheet's entry (its DualSheet is shared and immutable).
+  SessionSheet sheet(std::uint64_t id) const {
+    const std::lock_guard<std::mutex> lock(busy_);
     for (const SessionSheet& s : session_->sheets())
       if (s.id == id) return s;
     raise(input_error("there is no sheet " + std::to_string(id)));
   }
   std::vector<std::uint32_t> sheet_ids() const {
+    const std::lock_guard<std::mutex> lock(busy_);
     std::vector<std::uint32_t> ids;
     for (const SessionSheet& s : session_->sheets()) ids.push_back(s.id);
     return ids;
@@ -128,6 +147,7 @@ class PySession {
     std::vector<std::string> warnings;
   };
   std::shared_ptr<Messages> messages_ = std::make_shared<Messages>();
+  mutable std::mutex busy_;  // one command or reader at a time
   std::unique_ptr<Session> session_;
 };
 
@@ -192,7 +212,7 @@ PYBIND11_MODULE(_core, m) {
              return view(q.data(), {py::ssize_t(q.size())}, hex);
            })
       .def("sheet_surface", [](const PySession& s, std::uint64_t id) {
-        const SessionSheet& sheet = s.sheet(id);
+        const SessionSheet sheet = s.sheet(id);
         const auto& p = sheet.sheet->surface_points;
         const auto& t = sheet.sheet->surface_triangles;
         return py::make_tuple(view(p.empty() ? nullptr : p[0].data(), {py::ssize_t(p.size()), 3}, sheet.sheet),

@@ -28,7 +28,14 @@ class DocsExample(TempDirTest):
         m = re.search(r"(\d+) hexes in 5 blocks, (\d+) nodes, scaled Jacobian min ([\d.]+) .* inverted 0", out.stdout)
         self.assertIsNotNone(m, out.stdout)
         self.assertGreaterEqual(float(m.group(3)), 0.3)
-        self.assertGreater(os.path.getsize("cylinder.exo"), 0)
+        # The Exodus file, read by VTK: the 5 blocks' hexes, a side set per surface, a node set per curve.
+        from test_exodus_vtk import read_exodus, vtkExodusIIReader
+        reader, grids = read_exodus("cylinder.exo")
+        self.assertEqual(reader.GetNumberOfObjects(vtkExodusIIReader.ELEM_BLOCK), 5)
+        self.assertEqual(sum(grids["block_%d" % b].GetNumberOfCells() for b in range(5)), int(m.group(1)))
+        self.assertEqual(reader.GetNumberOfObjects(vtkExodusIIReader.SIDE_SET), 3)  # the tube and two caps
+        # The two circles; the seam (not a feature) holds no hex node, and an empty set is left out.
+        self.assertEqual(reader.GetNumberOfObjects(vtkExodusIIReader.NODE_SET), 2)
         with open("report.html") as f:
             html = f.read()
         self.assertEqual(html.count("<svg"), 3)  # blocks, hex mesh, histogram

@@ -19,7 +19,8 @@ namespace dualblock {
 //    (element, Exodus side 1-6), in the order of mesh.boundary; quads on no surface go to one set
 //    "surface_unassigned" of the next id;
 //  - with `geometry`, per curve c a node set of id c + 1 named "curve_<source_tag>" (or
-//    "curve_<c>") of the nodes classified on the curve and on its end vertices (sorted);
+//    "curve_<c>") of the nodes classified on the curve and on its end vertices (sorted); a curve
+//    holding no node (a seam the hex mesh does not follow) has no set;
 //  - with `scaled_jacobian` (#hexes), an element variable "scaled_jacobian" at one time step, 0.
 // Written in a private folder and renamed over `path`: nothing is left at `path` on error.
 // libexodusii keeps global state, so calls are serialised. O(#points + #hexes + #quads).
