@@ -245,7 +245,7 @@ TEST(CliRobust, ExportsAreExclusiveAndSurviveAFullDisk) {
   EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(dir.path() / "work" / "linked.vtu")));  // the link replaced
 
   // A full disk (a file size limit: writes fail with EFBIG): an error, exit 3, nothing left behind.
-  for (const std::string name : {"full.cgns", "full.vtu", "full.msh"}) {
+  for (const std::string name : {"full.cgns", "full.vtu", "full.msh", "full.exo"}) {
     const auto j = dir.write("work/full.jsonl", prefix_journal + "{\"cmd\":\"export\",\"path\":\"" + name + "\"}\n");
     run = run_cli("run " + j.string(), "trap \"\" XFSZ; ulimit -f 64;");
     EXPECT_EQ(run.code, 3) << name << ": " << run.output;
