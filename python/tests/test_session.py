@@ -162,6 +162,23 @@ class Commands(TempDirTest):
         self.assertEqual(i, 1)
         self.assertTrue(any("between two frame axes" in str(w.message) for w in caught), [str(w.message) for w in caught])
 
+    def test_plane_and_boundary_sheets(self):
+        s = dualblock.Session()
+        s.load(CUBE, tets=3000)
+        s.frame()
+        plane = s.plane_sheet(at=[0.5, 0.5, 0.5], normal=[0, 0, 1])
+        ring = s.boundary_sheet(at=[0.5, 0.5, 0.0], offset=0.2, follow_smooth=False)
+        self.assertEqual((plane, ring), (1, 2))
+        sheets = {x["id"]: x for x in s.report()["sheets"]}
+        self.assertEqual(sheets[1]["kind"], "plane")
+        self.assertEqual(sheets[2]["kind"], "boundary")
+        self.assertAlmostEqual(sheets[2]["offset"], 0.2)
+        points, _ = s.sheet_surface(plane)
+        np.testing.assert_allclose(points[:, 2], 0.5, atol=1e-6)  # the plane z = 0.5 (cuts snap to vertices)
+        self.assertEqual(s.journal()[-2:], [
+            {"cmd": "plane_sheet", "at": [0.5, 0.5, 0.5], "normal": [0.0, 0.0, 1.0]},
+            {"cmd": "boundary_sheet", "at": [0.5, 0.5, 0.0], "offset": 0.2, "follow_smooth": False}])
+
     def test_run_journal_and_export_paths(self):
         with open("j.jsonl", "w") as f:
             f.write('{"cmd":"load","path":"%s","tets":3000}\n{"cmd":"frame"}\n{"cmd":"fly"}\n' % CUBE)
