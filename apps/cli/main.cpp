@@ -111,6 +111,7 @@ SessionOptions session_options(const CommonOptions& common) {
   SessionOptions options;
   options.callbacks = make_callbacks(common.quiet);
   options.load.trust_geo = common.trust_geo;
+  options.commands_may_trust_geo = false;  // only --trust-geo lets a journal's model run commands
   options.load.geo_time_limit_s = common.geo_time_limit_s;
   return options;
 }

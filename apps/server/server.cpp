@@ -10,6 +10,8 @@
 
 #include <fmt/format.h>
 #include <httplib.h>
+#include <netdb.h>
+#include <sys/socket.h>
 
 namespace dualblock::server {
 
@@ -124,6 +126,12 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>(std
   svr.set_keep_alive_timeout(impl_->options.keep_alive_timeout_s);
   // httplib rejects larger bodies itself (413) before reading them; the Api checks again.
   svr.set_payload_max_length(impl_->options.max_body_bytes);
+  // httplib's default adds SO_REUSEPORT: a second `serve` on a taken port would then start and
+  // share the connections with the first. Reusing a closed socket's address is all we want.
+  svr.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   // Debian's build brotli-compresses text at its slowest level when the browser offers it: every
   // script would take seconds on loopback. Nothing here needs compression.
   svr.set_pre_routing_handler([](const httplib::Request& req, httplib::Response&) {
@@ -199,6 +207,12 @@ Expected<int> HttpServer::start() {
   auto& svr = impl_->server;
   const auto& o = impl_->options;
   int port = o.port;
+  // A numeric address, or a name this machine resolves; checked here so the error says which.
+  addrinfo hints{}, *found = nullptr;
+  hints.ai_socktype = SOCK_STREAM;
+  if (o.host.empty() || ::getaddrinfo(o.host.c_str(), nullptr, &hints, &found) != 0)
+    return Error{ErrorKind::usage, fmt::format("--host '{}' is not an address or a name this machine resolves", o.host)};
+  ::freeaddrinfo(found);
   if (port == 0) {
     port = svr.bind_to_any_port(o.host);
     if (port <= 0) return input_error(fmt::format("cannot bind {}: no free port", o.host));
@@ -224,7 +238,7 @@ int run_server(const ServerOptions& options) {
   auto port = server.start();
   if (!port) {
     std::cerr << "dualblock: error: " << port.error().message << "\n";
-    return 4;
+    return port.error().kind == ErrorKind::usage ? 2 : port.error().kind == ErrorKind::internal ? 4 : 3;
   }
   if (options.open) {
     std::cerr << "dualblock serve: opening " << options.open->string() << "\n";

@@ -127,7 +127,10 @@ bool inside(const fs::path& root, const fs::path& p) {
   return !rel.empty() && *rel.begin() != ".." && !rel.is_absolute();
 }
 
-Status check_script(const fs::path& file, const fs::path& root, int depth, std::set<fs::path>& seen) {
+// `reading`: the files on the include path to this one (gmsh would follow a loop until it runs out
+// of file handles); `seen`: every file checked, so a file included twice is read once.
+Status check_script(const fs::path& file, const fs::path& root, int depth, std::set<fs::path>& seen,
+                    std::set<fs::path>& reading) {
   if (depth > 16) return input_error(file.string() + ": Include nests more than 16 files deep; refused");
   auto text = read_text_file(file);
   if (!text) return text.error();
@@ -174,8 +177,15 @@ Status check_script(const fs::path& file, const fs::path& root, int depth, std::
     } else if (ext != ".step" && ext != ".stp" && ext != ".igs" && ext != ".iges" && ext != ".brep" && ext != ".stl" &&
                ext != ".pos") {
       // Anything else is parsed as a script: check it too.
-      if (seen.insert(resolved).second)
-        if (auto ok = check_script(resolved, root, depth + 1, seen); !ok) return ok;
+      if (reading.count(resolved))
+        return input_error(located_message(
+            file, tok.line, fmt::format("'{}' of {}, which is already being read (an include loop); refused", tok.text,
+                                        resolved.filename().string())));
+      if (seen.insert(resolved).second) {
+        reading.insert(resolved);
+        if (auto ok = check_script(resolved, root, depth + 1, seen, reading); !ok) return ok;
+        reading.erase(resolved);
+      }
     }
   }
   return Ok{};
@@ -187,8 +197,8 @@ Status check_geo_script(const fs::path& file) {
   std::error_code ec;
   const fs::path canonical = fs::weakly_canonical(fs::absolute(file), ec);
   if (ec) return input_error(file.string() + ": cannot open: " + ec.message());
-  std::set<fs::path> seen{canonical};
-  return check_script(canonical, canonical.parent_path(), 0, seen);
+  std::set<fs::path> seen{canonical}, reading{canonical};
+  return check_script(canonical, canonical.parent_path(), 0, seen, reading);
 }
 
 Status check_msh_header(const fs::path& file) {

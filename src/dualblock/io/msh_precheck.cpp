@@ -205,7 +205,9 @@ class Checker {
       refuse("$MeshFormat: binary version 4.0 is not read; save it as 4.1 (gmsh FILE -save -format msh41)");
     if (binary_) {
       skip_line();
-      if (binary_value<std::int32_t>().value_or(1) != 1) binary_ = false, version_ = 0;  // other endianness: counts unchecked
+      if (binary_value<std::int32_t>().value_or(0) != 1)
+        refuse("$MeshFormat: binary, but the marker after the version line is not the integer 1 (the data is ASCII, or "
+               "written on a machine of the other byte order)");
     }
   }
 

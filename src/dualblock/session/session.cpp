@@ -93,7 +93,11 @@ Status Session::load(const nlohmann::json& command, const std::filesystem::path&
     options.size = command.at("size").get<double>();
     options.target_tets.reset();
   }
-  if (command.contains("trust_geo")) options.trust_geo = command.at("trust_geo").get<bool>();
+  if (command.contains("trust_geo")) {
+    options.trust_geo = command.at("trust_geo").get<bool>();
+    if (options.trust_geo && !options_.commands_may_trust_geo && !options_.load.trust_geo)
+      return input_error("'load': 'trust_geo' is refused: pass --trust-geo to let the models a journal names run commands");
+  }
   if (command.contains("feature_angle")) options.feature_angle_deg = command.at("feature_angle").get<double>();
   if (command.contains("smooth_angle")) {
     const double angle = command.at("smooth_angle").get<double>();

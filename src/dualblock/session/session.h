@@ -87,6 +87,9 @@ struct SessionOptions {
   // States kept for undo; the oldest go first, so that a long session's memory stays bounded
   // (each state may hold a hex mesh). A journal replays the same with the same depth.
   std::size_t undo_depth = 100;
+  // Whether a command's own "trust_geo": true is honoured. A journal is a file like a .geo: the CLI
+  // and the server honour it only under --trust-geo; a program calling the library decides itself.
+  bool commands_may_trust_geo = true;
 };
 
 // Everything a command can change. Stages are shared and immutable, so a snapshot (for undo) is

@@ -129,8 +129,13 @@ TEST(CliRobust, GeoScriptsMayNotRunCommands) {
   EXPECT_EQ(run.code, 0) << run.output;
   EXPECT_TRUE(fs::exists(marker));
   fs::remove(marker);
+  // A journal cannot trust its own model: the field needs the flag.
   const auto trusted = dir.write("t.jsonl", "{\"cmd\":\"load\",\"path\":\"evil.geo\",\"tets\":1000,\"trust_geo\":true}\n");
   run = run_cli("run " + trusted.string());
+  EXPECT_EQ(run.code, 3) << run.output;
+  EXPECT_TRUE(contains(run.output, "'trust_geo' is refused: pass --trust-geo")) << run.output;
+  EXPECT_FALSE(fs::exists(marker));
+  run = run_cli("run " + trusted.string() + " --trust-geo");
   EXPECT_EQ(run.code, 0) << run.output;
   EXPECT_TRUE(fs::exists(marker));
 
@@ -275,7 +280,7 @@ TEST(CliRobust, FailedServeLeavesNoJournal) {
   ASSERT_GT(port, 0);
   CliRun run = run_cli("serve --port " + std::to_string(port) + " --dir " + dir.path().string());
   ::close(fd);
-  EXPECT_EQ(run.code, 4) << run.output;
+  EXPECT_EQ(run.code, 3) << run.output;
   run = run_cli("serve " + (dir.path() / "missing.vtk").string() + " --port 0 --dir " + dir.path().string());
   EXPECT_EQ(run.code, 3) << run.output;
   int journals = 0;

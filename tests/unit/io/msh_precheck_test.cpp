@@ -143,6 +143,8 @@ TEST(MshPrecheck, StructureAgainstCountsAndTags) {
   EXPECT_NE(refusal("$MeshFormat\n4.2 0 8\n$EndMeshFormat\n").find("version '4.2' is not one gmsh writes"),
             std::string::npos);
   EXPECT_NE(refusal("$MeshFormat\n4 1 8\n").find("binary version 4.0 is not read"), std::string::npos);
+  EXPECT_NE(refusal("$MeshFormat\n4.1 1 8\n$EndMeshFormat\n$Nodes\n").find("the marker after the version line"),
+            std::string::npos);
   EXPECT_NE(refusal(head + "$Nodes\n1 3 1 3\n2 1 0 2\n1\n2\n0 0 0\n1 0 0\n$EndNodes\n")
                 .find("its blocks hold 2 nodes, not the 3 it declares"),
             std::string::npos);

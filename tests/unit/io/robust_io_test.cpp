@@ -148,6 +148,25 @@ TEST(GeoSafety, MshMustBeAMesh) {
   EXPECT_FALSE(check_msh_header(dir.write("c.msh", "")).ok());
 }
 
+// A .geo that includes itself, or two that include each other: gmsh would follow the loop until it
+// runs out of file handles (14 s, then a misleading error).
+TEST(GeoSafety, IncludeLoopsAreRefused) {
+  TempDir dir;
+  const auto self = dir.write("self.geo", "Include \"self.geo\";\n");
+  auto ok = check_geo_script(self);
+  ASSERT_FALSE(ok.ok());
+  EXPECT_EQ(ok.error().message, self.string() + ":1: 'Include' of self.geo, which is already being read (an include loop); refused");
+  dir.write("b.geo", "// b\nInclude \"a.geo\";\n");
+  const auto a = dir.write("a.geo", "Include \"b.geo\";\n");
+  ok = check_geo_script(a);
+  ASSERT_FALSE(ok.ok());
+  EXPECT_EQ(ok.error().message,
+            (dir.path() / "b.geo").string() + ":2: 'Include' of a.geo, which is already being read (an include loop); refused");
+  // The same file twice, not in a loop, is fine.
+  dir.write("part.geo", "x = 1;\n");
+  EXPECT_TRUE(check_geo_script(dir.write("twice.geo", "Include \"part.geo\";\nInclude \"part.geo\";\n")).ok());
+}
+
 TEST(GeoSafety, LoadLimits) {
   TempDir dir;
   const auto cube = dir.write("cube.geo", "SetFactory(\"OpenCASCADE\");\nBox(1) = {0,0,0,1,1,1};\n");

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <random>
 #include <thread>
+#include <fmt/format.h>
 
 #include "api.h"
 #include "server.h"
@@ -323,6 +324,30 @@ struct Served {
     port = p.ok() ? *p : 0;
   }
 };
+
+// A second server on a taken port fails to start (httplib's default SO_REUSEPORT would let both
+// listen and split the connections); a host that is no address is a usage error.
+TEST(ServerRobustHttp, ATakenPortOrABadHostIsRefused) {
+  Served first;
+  TempDir dir;
+  ServerOptions options;
+  options.port = first.port;
+  options.work_dir = dir.path();
+  HttpServer second(options);
+  const auto taken = second.start();
+  ASSERT_FALSE(taken.ok());
+  EXPECT_TRUE(contains(taken.error().message, fmt::format("cannot listen on 127.0.0.1:{}", first.port)))
+      << taken.error().message;
+  for (const char* host : {"999.1.1.1", ""}) {
+    options.port = 0;
+    options.host = host;
+    HttpServer bad(options);
+    const auto refused = bad.start();
+    ASSERT_FALSE(refused.ok()) << host;
+    EXPECT_EQ(refused.error().kind, ErrorKind::usage);
+    EXPECT_EQ(refused.error().message, fmt::format("--host '{}' is not an address or a name this machine resolves", host));
+  }
+}
 
 // Rows 1, 2, 14 over HTTP: 404 with JSON for an invalid UTF-8 path, 405 for every other method,
 // 400 for a deep body, and the server keeps serving after each.
