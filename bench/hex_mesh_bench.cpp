@@ -9,10 +9,13 @@
 // default does all three); then the VTU write of the result.
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "dualblock/hex/generate_hex_mesh.h"
 #include "dualblock/hex/hex_quality.h"
@@ -28,7 +31,7 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-int bench_one(const std::string& journal, double target_hexes, std::uint32_t fixed_cells) {
+int bench_one(const std::string& journal, double target_hexes, std::uint32_t fixed_cells, double size) {
   Session session;
   const JournalRunResult run = run_journal(session, journal);
   if (!run.status.ok() || session.blocks() == nullptr) {
@@ -40,8 +43,11 @@ int bench_one(const std::string& journal, double target_hexes, std::uint32_t fix
   const BlockStructure& blocks = session.blocks()->blocks;
   const BoundaryProjector projector(model.mesh, model.geometry);
   HexMeshOptions options;
-  options.cells = fixed_cells ? fixed_cells
-                              : static_cast<std::uint32_t>(std::max(1.0, std::round(std::cbrt(target_hexes / blocks.blocks.size()))));
+  if (size > 0)
+    options.size = size;
+  else
+    options.cells = fixed_cells ? fixed_cells
+                                : static_cast<std::uint32_t>(std::max(1.0, std::round(std::cbrt(target_hexes / blocks.blocks.size()))));
   options.optimise = false;
   options.smooth = false;
   auto start = std::chrono::steady_clock::now();
@@ -53,8 +59,11 @@ int bench_one(const std::string& journal, double target_hexes, std::uint32_t fix
     return 4;
   }
   start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   auto report = optimise_hex_mesh(*mesh, projector);
   const double optimise_s = seconds_since(start);
+  // Processor time of all threads: on a shared machine, wall time over-counts (others' load).
+  const double optimise_cpu_s = double(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   if (!report) {
     std::fprintf(stderr, "error: %s\n", report.error().message.c_str());
     return 4;
@@ -79,11 +88,14 @@ int bench_one(const std::string& journal, double target_hexes, std::uint32_t fix
   }
   const double write_s = seconds_since(start);
   std::filesystem::remove(vtu);
-  std::fprintf(stderr, "%s: region %zu nodes, %d growths, %d untangling iterations, %d quality sweeps, %zu moves\n", journal.c_str(),
-               report->region_nodes, report->growths, report->untangle_iterations, report->quality_sweeps, report->moves);
+  std::fprintf(stderr,
+               "%s: region %zu nodes, %d restarts, %d untangling iterations (%.2f s), %d quality sweeps (%.2f s), lift %.2f s, %zu moves\n",
+               journal.c_str(), report->region_nodes, report->restarts, report->untangle_iterations, report->untangle_seconds,
+               report->quality_sweeps, report->quality_seconds, report->lift_seconds, report->moves);
   const std::string name = std::filesystem::path(journal).stem().string();
-  std::printf("| %s | %zu | %u | %zu | %.2f | %.2f | %.2f | %.2f | %u -> %u | %.3f -> %.3f | %.3f -> %.3f | %zu | %.2g |\n",
-              name.c_str(), blocks.blocks.size(), *options.cells, mesh->hexes.size(), generate_s, optimise_s, smooth_s, write_s,
+  const std::string resolution = options.cells ? "cells " + std::to_string(*options.cells) : fmt::format("size {}", *options.size);
+  std::printf("| %s | %zu | %s | %zu | %.2f | %.2f (%.2f) | %.2f | %.2f | %u -> %u | %.3f -> %.3f | %.3f -> %.3f | %zu | %.2g |\n",
+              name.c_str(), blocks.blocks.size(), resolution.c_str(), mesh->hexes.size(), generate_s, optimise_s, optimise_cpu_s, smooth_s, write_s,
               report->inverted_before, q.inverted, report->min_scaled_jacobian_before, q.min_scaled_jacobian,
               report->mean_scaled_jacobian_before, q.mean_scaled_jacobian, passes.block_angle_problems.size(),
               q.max_boundary_distance);
@@ -95,11 +107,14 @@ int bench_one(const std::string& journal, double target_hexes, std::uint32_t fix
 int main(int argc, char** argv) {
   double hexes = 1e6;
   std::uint32_t cells = 0;
+  double size = 0;
   std::vector<std::string> journals;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--hexes" && i + 1 < argc) {
       hexes = std::stod(argv[++i]);
+    } else if (a == "--size" && i + 1 < argc) {
+      size = std::stod(argv[++i]);
     } else if (a == "--cells" && i + 1 < argc) {
       cells = static_cast<std::uint32_t>(std::stoul(argv[++i]));
     } else {
@@ -110,10 +125,10 @@ int main(int argc, char** argv) {
     const std::string dir = std::string(DUALBLOCK_SOURCE_DIR) + "/tests/e2e/";
     journals = {dir + "cube_6_sheets.jsonl", dir + "mambo/S7.jsonl", dir + "mambo/S40.jsonl"};
   }
-  std::printf("| journal | blocks | cells | hexes | generate s | optimise s | smooth s | VTU s | inverted before -> after | "
+  std::printf("| journal | blocks | cells | hexes | generate s | optimise s (CPU s) | smooth s | VTU s | inverted before -> after | "
               "min SJ before -> after | mean SJ before -> after | flat block angles | max boundary distance |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   int status = 0;
-  for (const auto& j : journals) status = std::max(status, bench_one(j, hexes, cells));
+  for (const auto& j : journals) status = std::max(status, bench_one(j, hexes, cells, size));
   return status;
 }

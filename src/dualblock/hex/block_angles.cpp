@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <map>
 
 #include <fmt/format.h>
@@ -73,6 +74,57 @@ std::vector<BlockAngleProblem> find_flat_block_angles(const BlockStructure& bloc
                                  "more and no hex mesh of it is valid",
                                  b, c, n[c], node.position[0], node.position[1], node.position[2], entity_name(node.on.dim),
                                  node.on.id)});
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// The three edges leaving each VTK corner, right-handed (as Verdict takes them).
+constexpr std::array<std::array<int, 3>, 8> kCornerEdges = {
+    {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7}, {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}}};
+constexpr double kDegrees = 180.0 / 3.14159265358979323846;
+
+double angle_between(const Vec3& a, const Vec3& b) { return kDegrees * std::atan2(norm(cross(a, b)), dot(a, b)); }
+
+// The largest face or dihedral angle at corner c of a hex (degrees, dihedrals in [0, 360)).
+double worst_corner_angle(const std::array<Vec3, 8>& p, int c) {
+  std::array<Vec3, 3> e;
+  for (int k = 0; k < 3; ++k) e[k] = p[kCornerEdges[c][k]] - p[c];
+  double worst = 0;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3& a = e[k];
+    const Vec3& b = e[(k + 1) % 3];
+    const Vec3& d = e[(k + 2) % 3];
+    worst = std::max(worst, angle_between(a, b));
+    // Dihedral along a, from the face (a, b) to the face (a, d), counter-clockwise about a.
+    const double la = dot(a, a);
+    if (!(la > 0)) return 360;
+    const Vec3 bp = b - (dot(a, b) / la) * a, dp = d - (dot(a, d) / la) * a;
+    double dihedral = kDegrees * std::atan2(dot(normalized(a), cross(bp, dp)), dot(bp, dp));
+    if (dihedral < 0) dihedral += 360;
+    worst = std::max(worst, dihedral);
+  }
+  return worst;
+}
+
+}  // namespace
+
+std::vector<double> block_corner_angles(const HexMesh& mesh) {
+  static constexpr std::array<std::array<int, 3>, 8> bits = {
+      {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}}};
+  std::vector<double> out(mesh.blocks.size(), 0.0);
+  for (std::size_t b = 0; b < mesh.blocks.size(); ++b) {
+    const HexBlockGrid& g = mesh.blocks[b];
+    if (g.cells[0] == 0 || g.cells[1] == 0 || g.cells[2] == 0) continue;
+    for (int c = 0; c < 8; ++c) {
+      const std::size_t h = g.first_hex + bits[c][0] * (g.cells[0] - 1) +
+                            std::size_t(g.cells[0]) * (bits[c][1] * (g.cells[1] - 1) + std::size_t(g.cells[1]) * bits[c][2] * (g.cells[2] - 1));
+      if (h >= mesh.hexes.size()) continue;
+      std::array<Vec3, 8> p;
+      for (int k = 0; k < 8; ++k) p[k] = mesh.points[mesh.hexes[h][k]];
+      out[b] = std::max(out[b], worst_corner_angle(p, c));
     }
   }
   return out;

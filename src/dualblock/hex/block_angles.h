@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dualblock/blocks/block_structure.h"
+#include "dualblock/hex/hex_mesh.h"
 
 namespace dualblock {
 
@@ -21,5 +22,13 @@ struct BlockAngleProblem {
 
 // O(#blocks). Problems in block order, edges (VTK edge order) before corners.
 std::vector<BlockAngleProblem> find_flat_block_angles(const BlockStructure& blocks);
+
+// Per block of the mesh (indexed as mesh.blocks), its worst corner angle in degrees: the largest
+// of the angles at its eight corners, measured on the hex at each corner: the three angles between
+// the hex edges leaving the corner and the three dihedral angles along them, signed about the
+// edge so that a folded corner reads over 180. 90 for a box; near 180 or above at a flat block
+// angle (find_flat_block_angles); the block's own corner quality, which no node placement inside
+// it can beat. A block without hexes gets 0. O(#blocks).
+std::vector<double> block_corner_angles(const HexMesh& mesh);
 
 }  // namespace dualblock

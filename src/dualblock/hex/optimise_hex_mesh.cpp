@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <cstring>
 #include <cmath>
 #include <limits>
 
@@ -19,6 +21,10 @@ namespace {
 
 constexpr int kFrames = 9;  // 8 corners, then the centre
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 
 // Grid offsets of the VTK corners, and the three edges leaving each corner, right-handed (as Verdict).
 constexpr std::array<std::array<int, 3>, 8> kBits = {
@@ -90,6 +96,18 @@ void frame_columns(const std::array<Vec3, 8>& p, int f, const Target& l, Vec3 t[
 
 double det3(const Vec3 t[3]) { return dot(t[0], cross(t[1], t[2])); }
 
+// c^(-1/3) for c > 0: a bit-level first guess (within 4%) and Newton steps y <- y (4 - c y^3) / 3,
+// quadratic, to full double precision; several times faster than std::cbrt and the same on every thread.
+double inverse_cbrt(double c) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &c, sizeof bits);
+  bits = 0x553ef0ff289dd796ull - bits / 3;
+  double y;
+  std::memcpy(&y, &bits, sizeof y);
+  for (int i = 0; i < 4; ++i) y = y * (4.0 - c * y * y * y) * (1.0 / 3.0);
+  return y;
+}
+
 double chi(double d, double eps) { return 0.5 * (d + std::sqrt(eps * eps + d * d)); }
 
 struct EnergyParams {
@@ -108,7 +126,7 @@ double frame_energy(const Vec3 t[3], const EnergyParams& ep, const double* g, Ei
   const double c = chi(D, ep.eps);
   if (!(c > 1e-300)) return kInfinity;
   const double a = (1 - ep.theta) / 3.0, b = ep.theta / 2.0;
-  const double cr = std::cbrt(c), c23 = 1.0 / (cr * cr);
+  const double ir = inverse_cbrt(c), c23 = ir * ir;
   const double e = a * F * c23 + b * (D * D + 1) / c;
   if (g == nullptr) return e;
   const double r = std::sqrt(ep.eps * ep.eps + D * D);
@@ -259,11 +277,12 @@ double move_node(Context& cx, std::uint32_t v, const EnergyParams& ep) {
   for (const std::uint32_t* w = cx.neighbours.begin(v); w != cx.neighbours.end(v); ++w)
     shortest = std::min(shortest, norm(cx.mesh.points[*w] - x0));
   if (!(d.norm() <= 0.5 * shortest)) d *= 0.5 * shortest / d.norm();
-  if (!d.allFinite()) return 0;
+  // A step this short changes nothing the sweeps count (they wake nodes moving 1e-3 of an edge).
+  if (!d.allFinite() || d.norm() < 1e-4 * shortest) return 0;
   const Classification on = cx.mesh.point_on[v];
   const double floor = ep.guard > -kInfinity ? std::min(ep.guard, worst_incident(cx, v, x0)) : -kInfinity;
   double alpha = 1;
-  for (int tries = 0; tries < 10; ++tries, alpha *= 0.5) {
+  for (int tries = 0; tries < 8; ++tries, alpha *= 0.5) {
     Vec3 x{x0[0] + alpha * d[0], x0[1] + alpha * d[1], x0[2] + alpha * d[2]};
     if (!project_node(cx, on, x)) return 0;
     if (node_energy(cx, v, x, ep, nullptr, nullptr) < e0 && (floor == -kInfinity || worst_incident(cx, v, x) >= floor)) {
@@ -382,13 +401,14 @@ std::size_t classes_size(const std::vector<std::vector<std::uint32_t>>& classes)
   return n;
 }
 
-// The region: nodes of the hexes below the target quality, grown by `rings` layers of hexes.
-std::vector<char> region_nodes(const Context& cx, const std::vector<double>& sj, int rings) {
+// The region: nodes of the hexes whose scaled Jacobian is below `below` (degenerate ones
+// included), grown by `rings` layers of hexes.
+std::vector<char> region_nodes(const Context& cx, const std::vector<double>& sj, double below, int rings) {
   const HexMesh& mesh = cx.mesh;
   std::vector<char> in(mesh.points.size(), 0);
   std::vector<std::uint32_t> front;
   for (std::size_t h = 0; h < mesh.hexes.size(); ++h)
-    if (sj[h] < cx.options.target_quality || sj[h] >= kDegenerateScaledJacobian)
+    if (sj[h] < below || sj[h] >= kDegenerateScaledJacobian)
       for (std::uint32_t v : mesh.hexes[h])
         if (!in[v]) in[v] = 1, front.push_back(v);
   for (int ring = 0; ring < rings; ++ring) {
@@ -405,10 +425,9 @@ std::vector<char> region_nodes(const Context& cx, const std::vector<double>& sj,
   return in;
 }
 
-// Untangling then barrier sweeps over one region.
-void optimise_region(Context& cx, const std::vector<char>& movable, HexOptimiseReport& report, const Callbacks& callbacks) {
+// The hexes touching a movable node, ascending.
+std::vector<std::uint32_t> region_hexes(const Context& cx, const std::vector<char>& movable) {
   const HexMesh& mesh = cx.mesh;
-  const auto classes = colour_classes(mesh, cx.hexes_of, movable);
   std::vector<char> hex_in(mesh.hexes.size(), 0);
   for (std::uint32_t v = 0; v < mesh.points.size(); ++v)
     if (movable[v])
@@ -416,10 +435,30 @@ void optimise_region(Context& cx, const std::vector<char>& movable, HexOptimiseR
   std::vector<std::uint32_t> hexes;
   for (std::uint32_t h = 0; h < mesh.hexes.size(); ++h)
     if (hex_in[h]) hexes.push_back(h);
+  return hexes;
+}
+
+void add_pass(HexOptimiseReport& report, const char* pass) {
+  if (std::find(report.passes.begin(), report.passes.end(), pass) == report.passes.end()) report.passes.push_back(pass);
+}
+
+// Untangling of one region: Gauss-Seidel sweeps with the regulariser lowered after each (the
+// paper's rule) until every frame of the region is positive, the regulariser vanishes, or the count
+// of inverted hexes has not dropped for `stall_iterations` updates (a fold the region cannot undo,
+// as at a flat block angle: more updates only flatten it further).
+// `decrease`: the least relative energy decrease the regulariser rule assumes (the paper's sigma):
+// larger lowers the regulariser faster.
+void untangle_region(Context& cx, const std::vector<char>& movable, double decrease, HexOptimiseReport& report,
+                     const Callbacks& callbacks) {
+  const HexMesh& mesh = cx.mesh;
+  const auto classes = colour_classes(mesh, cx.hexes_of, movable);
+  const std::vector<std::uint32_t> hexes = region_hexes(cx, movable);
   EnergyParams ep;
   ep.theta = cx.options.volume_weight;
   std::vector<double> hex_dmin;
   auto [energy, dmin] = region_energy(cx, hexes, ep, &hex_dmin);
+  if (dmin > 0) return;
+  add_pass(report, "untangle");
   std::vector<char> active = movable;
   // Nodes of the hexes whose frames the regulariser changes (D below a few eps) wake up.
   auto wake_near_degenerate = [&](double level) {
@@ -427,32 +466,41 @@ void optimise_region(Context& cx, const std::vector<char>& movable, HexOptimiseR
       if (hex_dmin[i] < level)
         for (std::uint32_t v : mesh.hexes[hexes[i]]) active[v] = movable[v];
   };
-  if (!(dmin > 0)) {
-    if (std::find(report.passes.begin(), report.passes.end(), "untangle") == report.passes.end()) report.passes.push_back("untangle");
-    ep.eps = std::sqrt(1e-10 + 0.04 * dmin * dmin);
-    energy = region_energy(cx, hexes, ep).first;
-    for (int it = 0; it < cx.options.untangle_iterations; ++it) {
-      report.moves += sweep(cx, classes, movable, ep, 1e-3, active);
-      ++report.untangle_iterations;
-      const auto [e, d] = region_energy(cx, hexes, ep, &hex_dmin);
-      callbacks.report_progress("hex: untangling", double(it + 1) / cx.options.untangle_iterations);
-      dmin = d;
-      if (dmin > 0) break;
-      // Frames that stay inverted while the regulariser vanishes are degenerating: the region
-      // admits no valid placement (see find_flat_block_angles); stop.
-      if (ep.eps < 1e-6) break;
-      const double sigma = std::max(1 - e / energy, 0.1);
-      const double mu = (1 - sigma) * chi(dmin, ep.eps);
-      ep.eps = dmin < mu ? 2 * std::sqrt(mu * (mu - dmin)) : 1e-10;
-      energy = region_energy(cx, hexes, ep).first;
-      wake_near_degenerate(10 * ep.eps);
-    }
-  }
-  ep.eps = 0;
-  ep.guard = cx.options.target_quality;
+  auto inverted = [&] { return std::count_if(hex_dmin.begin(), hex_dmin.end(), [](double d) { return !(d > 0); }); };
+  std::ptrdiff_t fewest = inverted();
+  int since_fewer = 0;
+  ep.eps = std::sqrt(1e-10 + 0.04 * dmin * dmin);
   energy = region_energy(cx, hexes, ep).first;
-  if (std::find(report.passes.begin(), report.passes.end(), "quality") == report.passes.end()) report.passes.push_back("quality");
-  active = movable;
+  for (int it = 0; it < cx.options.untangle_iterations; ++it) {
+    report.moves += sweep(cx, classes, movable, ep, 1e-2, active);
+    ++report.untangle_iterations;
+    const auto [e, d] = region_energy(cx, hexes, ep, &hex_dmin);
+    callbacks.report_progress("hex: untangling", double(it + 1) / cx.options.untangle_iterations);
+    dmin = d;
+    if (dmin > 0) break;
+    const std::ptrdiff_t now = inverted();
+    since_fewer = now < fewest ? 0 : since_fewer + 1;
+    fewest = std::min(fewest, now);
+    if (ep.eps < 1e-6 || since_fewer >= cx.options.stall_iterations) break;
+    const double sigma = std::max(1 - e / energy, decrease);
+    const double mu = (1 - sigma) * chi(dmin, ep.eps);
+    ep.eps = dmin < mu ? 2 * std::sqrt(mu * (mu - dmin)) : 1e-10;
+    energy = region_energy(cx, hexes, ep).first;
+    wake_near_degenerate(10 * ep.eps);
+  }
+}
+
+// Barrier sweeps over one region (e = 0: no sweep inverts a hex), guarded so the worst hex
+// around a node stays at or above min(target_quality, its value before).
+void improve_region(Context& cx, const std::vector<char>& movable, HexOptimiseReport& report, const Callbacks& callbacks) {
+  const auto classes = colour_classes(cx.mesh, cx.hexes_of, movable);
+  const std::vector<std::uint32_t> hexes = region_hexes(cx, movable);
+  EnergyParams ep;
+  ep.theta = cx.options.volume_weight;
+  ep.guard = cx.options.target_quality;
+  double energy = region_energy(cx, hexes, ep).first;
+  add_pass(report, "quality");
+  std::vector<char> active = movable;
   for (int s = 0; s < cx.options.quality_sweeps; ++s) {
     const std::size_t moves = sweep(cx, classes, movable, ep, 1e-2, active);
     report.moves += moves;
@@ -466,9 +514,9 @@ void optimise_region(Context& cx, const std::vector<char>& movable, HexOptimiseR
 }
 
 Status check_inputs(const HexMesh& mesh, const GeometryModel& geometry, const HexOptimiseOptions& options) {
-  if (!(options.target_quality >= -1 && options.target_quality <= 1.5) || options.rings < 0 || options.max_growths < 0 ||
+  if (!(options.target_quality >= -1 && options.target_quality <= 1.5) || options.rings < 0 || options.untangle_rings < 0 || options.stall_iterations < 1 || options.max_restarts < 0 ||
       options.untangle_iterations < 0 || options.quality_sweeps < 0 || options.lift_sweeps < 0 || !(options.volume_weight >= 0 && options.volume_weight < 1))
-    return Error{ErrorKind::usage, "hex optimisation: an option is out of range (target_quality in [-1, 1.5], rings, growths, "
+    return Error{ErrorKind::usage, "hex optimisation: an option is out of range (target_quality in [-1, 1.5], rings, restarts, "
                                    "iterations and sweeps >= 0, volume_weight in [0, 1))"};
   if (mesh.point_on.size() != mesh.points.size())
     return internal_error(fmt::format("hex optimisation: {} classifications for {} points", mesh.point_on.size(), mesh.points.size()));
@@ -521,22 +569,35 @@ Expected<HexOptimiseReport> optimise_hex_mesh(HexMesh& mesh, const BoundaryProje
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.hexes.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
       for (std::size_t h = r.begin(); h < r.end(); ++h) cx.target[h] = hex_target(cx.corners(static_cast<std::uint32_t>(h)));
     });
-    int rings = options.rings;
-    for (int attempt = 0; attempt <= options.max_growths; ++attempt) {
-      const std::vector<char> movable = region_nodes(cx, q.scaled_jacobian, rings);
+    // Untangling around the inverted hexes only. While hexes stay inverted it starts again from
+    // the interpolated mesh, lowering the regulariser faster: slow lowering lets the sweeps drift
+    // the region around a fold (S7 at 130k hexes keeps 4), fast lowering is rougher on the rest
+    // (S7 at cells 8: min 0.19 against 0.27), so it comes second.
+    const std::vector<double> interpolated_sj = q.scaled_jacobian;
+    const std::vector<Vec3> interpolated = mesh.points;
+    auto start = std::chrono::steady_clock::now();
+    for (int attempt = 0; q.inverted > 0 && attempt <= options.max_restarts; ++attempt) {
+      if (attempt > 0) ++report.restarts, mesh.points = interpolated;
+      const std::vector<char> movable = region_nodes(cx, interpolated_sj, 1e-300, options.untangle_rings);
       report.region_nodes = static_cast<std::size_t>(std::count(movable.begin(), movable.end(), char(1)));
-      optimise_region(cx, movable, report, callbacks);
+      untangle_region(cx, movable, std::min(0.1 + 0.2 * attempt, 0.5), report, callbacks);
       q = measure_hex_quality(mesh, nullptr);
-      if (q.inverted == 0 || attempt == options.max_growths) break;
-      ++report.growths;
-      rings = std::max(1, 2 * rings);
     }
+    report.untangle_seconds = seconds_since(start);
+    start = std::chrono::steady_clock::now();
+    const std::vector<char> movable = region_nodes(cx, q.scaled_jacobian, options.target_quality, options.rings);
+    report.region_nodes = std::max<std::size_t>(report.region_nodes, std::count(movable.begin(), movable.end(), char(1)));
+    improve_region(cx, movable, report, callbacks);
+    q = measure_hex_quality(mesh, nullptr);
+    report.quality_seconds = seconds_since(start);
     std::vector<std::uint32_t> poor;
     for (std::uint32_t h = 0; h < mesh.hexes.size(); ++h)
       if (q.scaled_jacobian[h] > 0 && q.scaled_jacobian[h] < options.target_quality) poor.push_back(h);
     if (!poor.empty() && options.lift_sweeps > 0) {
       report.passes.push_back("lift");
+      const auto start = std::chrono::steady_clock::now();
       report.moves += lift_worst_hexes(cx, poor, options.lift_sweeps);
+      report.lift_seconds = seconds_since(start);
       q = measure_hex_quality(mesh, nullptr);
     }
   }

@@ -13,13 +13,18 @@
 namespace dualblock {
 
 struct HexOptimiseOptions {
-  // Hexes with a Verdict scaled Jacobian below this seed the optimised region; the region is
+  // Hexes with a Verdict scaled Jacobian below this seed the quality region; the region is
   // their nodes plus `rings` layers of hexes around them. 1 optimises every node that can move.
   double target_quality = 0.5;
   int rings = 2;
-  // While hexes stay inverted, the rings are doubled and the region optimised again, this many times.
-  int max_growths = 1;
+  // Untangling runs on the nodes of the inverted hexes plus `untangle_rings` layers of hexes; while
+  // hexes stay inverted it starts again from the interpolated mesh, lowering its regulariser
+  // faster, this many times.
+  int untangle_rings = 3;
+  int max_restarts = 1;
   int untangle_iterations = 60;  // regulariser updates (one Gauss-Seidel sweep each) at most
+  // Untangling stops when the count of inverted hexes has not dropped for this many updates.
+  int stall_iterations = 8;
   int quality_sweeps = 15;        // barrier sweeps at most; they stop when the energy stalls
   int lift_sweeps = 50;           // pattern-search sweeps on the hexes left below target_quality
   // Weight of the volume term against the shape term (Garanzha et al.'s theta).
@@ -28,7 +33,7 @@ struct HexOptimiseOptions {
 
 struct HexOptimiseReport {
   std::vector<std::string> passes;  // what ran, in order: "untangle", "quality", "lift"
-  int growths = 0;                  // region growths after the first attempt
+  int restarts = 0;                 // untangling restarts after the first attempt
   int untangle_iterations = 0;      // over all attempts
   int quality_sweeps = 0;
   std::size_t region_nodes = 0;     // movable nodes of the last attempt
@@ -37,6 +42,8 @@ struct HexOptimiseReport {
   std::uint32_t inverted_before = 0, inverted_after = 0;
   double min_scaled_jacobian_before = 0, min_scaled_jacobian_after = 0;
   double mean_scaled_jacobian_before = 0, mean_scaled_jacobian_after = 0;
+  // Wall-clock seconds per stage (for benchmarks; not deterministic, not in the session report).
+  double untangle_seconds = 0, quality_seconds = 0, lift_seconds = 0;
 };
 
 // Moves the nodes of the region around the poor hexes to minimise, over 9 frames per hex (the 8

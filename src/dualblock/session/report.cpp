@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "dualblock/hex/block_angles.h"
 #include "dualblock/session/session.h"
 
 namespace dualblock {
@@ -398,7 +399,7 @@ nlohmann::json optimisation_json(const HexMeshPasses& passes) {
   nlohmann::json out = {{"passes", ran}, {"optimised", passes.optimised}, {"block_angle_problems", passes.block_angle_problems}};
   if (passes.optimised)
     out.update({{"region_nodes", o.region_nodes},
-                {"growths", o.growths},
+                {"untangle_restarts", o.restarts},
                 {"untangle_iterations", o.untangle_iterations},
                 {"quality_sweeps", o.quality_sweeps},
                 {"moves", o.moves},
@@ -449,11 +450,13 @@ nlohmann::json hex_report(const HexStage& hex) {
     per_block[b].min_sj = std::min(per_block[b].min_sj, q.scaled_jacobian[h]);
     if (q.scaled_jacobian[h] < kDegenerateScaledJacobian) ++per_block[b].counted, per_block[b].sum_sj += q.scaled_jacobian[h];
   }
+  const std::vector<double> corner_angle = block_corner_angles(hex.mesh);
   nlohmann::json block_quality = nlohmann::json::array();
   for (std::size_t b = 0; b < per_block.size(); ++b)
     block_quality.push_back({{"block", b}, {"cells", per_block[b].cells}, {"inverted", per_block[b].inverted},
                              {"min_scaled_jacobian", per_block[b].cells ? per_block[b].min_sj : 0.0},
-                             {"mean_scaled_jacobian", per_block[b].counted ? per_block[b].sum_sj / per_block[b].counted : 0.0}});
+                             {"mean_scaled_jacobian", per_block[b].counted ? per_block[b].sum_sj / per_block[b].counted : 0.0},
+                             {"worst_corner_angle", corner_angle[b]}});
   // Covering: the hexes fill the part (the volume they cover, chord slivers of curved surfaces put
   // back, within kCoverTolerance of the tets').
   const double ratio = hex.part_volume > 0 ? hex.covered_volume / hex.part_volume : 0.0;

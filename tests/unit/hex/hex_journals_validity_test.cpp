@@ -7,6 +7,7 @@
 #include <set>
 
 #include "dualblock/hex/block_angles.h"
+#include "dualblock/hex/hex_quality.h"
 #include "dualblock/session/session.h"
 #include "support/external_tools.h"
 #include "support/temp_dir.h"
@@ -18,28 +19,6 @@ using dualblock::testing::TempDir;
 using nlohmann::json;
 
 namespace {
-
-// Hexes VTK finds inverted (quality <= 0), the blocks they are in, and the lowest quality.
-constexpr const char* kInvertedCheck = R"(import sys
-from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
-from vtkmodules.vtkFiltersVerdict import vtkMeshQuality
-r = vtkXMLUnstructuredGridReader()
-r.SetFileName(sys.argv[1])
-r.Update()
-g = r.GetOutput()
-q = vtkMeshQuality()
-q.SetInputData(g)
-q.SetHexQualityMeasureToScaledJacobian()
-q.Update()
-quality = q.GetOutput().GetCellData().GetArray("Quality")
-block = g.GetCellData().GetArray("block")
-n = g.GetNumberOfCells()
-bad = [c for c in range(n) if quality.GetValue(c) <= 0]
-print("hexahedra=%d" % sum(1 for c in range(n) if g.GetCellType(c) == 12))
-print("inverted=%d" % len(bad))
-print("inverted_blocks=%s" % ",".join(sorted(set(str(int(block.GetValue(c))) for c in bad))))
-print("min_quality=%.17g" % min(quality.GetValue(c) for c in range(n)))
-)";
 
 const std::filesystem::path kE2e = std::filesystem::path(DUALBLOCK_TEST_DATA_DIR) / ".." / "e2e";
 
@@ -60,19 +39,22 @@ bool replay(Session& session, const std::filesystem::path& journal) {
   return true;
 }
 
-// Meshes at each resolution: 0 inverted hexes by VTK (and by the report), boundary nodes on the
-// geometry. Where find_flat_block_angles names blocks (no valid mesh exists at every resolution),
-// the resolutions in `fine` may keep inverted hexes, but only in those blocks.
+// Meshes at each resolution: 0 inverted hexes by VTK's Verdict (and the same count in the report),
+// boundary nodes on the geometry. Where find_flat_block_angles names blocks (no valid mesh exists at
+// every resolution), the resolutions in `fine` may keep inverted hexes, but only in those blocks
+// (the report's per-hex values say which, VTK's count agreeing).
 void expect_valid(const std::filesystem::path& journal, const std::vector<json>& resolutions, const std::vector<json>& fine = {}) {
   Session session;
   if (!replay(session, journal)) GTEST_SKIP() << "the model of " << journal << " is not there";
+  if (session.blocks() == nullptr && !session.execute(json{{"cmd", "blocks"}}, journal.parent_path()).ok())
+    GTEST_SKIP() << journal << ": blocks refuses its zones, no hex mesh";
   ASSERT_NE(session.blocks(), nullptr);
   // A journal whose blocks leave gaps (S40 today, docs/mambo.md) gets no hex mesh: `hex` refuses it.
   if (!session.blocks()->blocks.conforming) GTEST_SKIP() << journal << ": the blocks are not conforming, no hex mesh";
   std::set<std::string> flat_blocks;
   for (const auto& p : find_flat_block_angles(session.blocks()->blocks)) flat_blocks.insert(std::to_string(p.block));
   TempDir dir;
-  const auto script = dir.write("inverted.py", kInvertedCheck);
+  const auto script = dir.write("verdict.py", dualblock::testing::kVtkVerdictSummary);
   auto mesh_at = [&](const json& resolution, bool may_fold) {
     json command = resolution;
     command["cmd"] = "hex";
@@ -92,15 +74,21 @@ void expect_valid(const std::filesystem::path& journal, const std::vector<json>&
       for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
     const double size = norm(hi - lo);
     EXPECT_LT(hex.quality.max_boundary_distance, 1e-6 * size) << journal << " " << resolution.dump();
+    std::set<std::string> folded;
+    for (std::size_t h = 0; h < hex.mesh.hexes.size(); ++h)
+      if (hex.quality.scaled_jacobian[h] <= 0 || hex.quality.scaled_jacobian[h] >= kDegenerateScaledJacobian)
+        folded.insert(std::to_string(hex.mesh.hex_block[h]));
+    std::string folded_text;
+    for (const auto& b : folded) folded_text += (folded_text.empty() ? "" : ",") + b;
     const std::string context = journal.filename().string() + " " + resolution.dump() + ": " + std::to_string(hex.mesh.hexes.size()) +
-                                " hexes, min quality " + keys.at("min_quality") + ", inverted in blocks " + keys.at("inverted_blocks");
+                                " hexes, min quality " + keys.at("min_sj") + ", inverted " + keys.at("inverted") +
+                                " in blocks " + folded_text;
     EXPECT_EQ(std::stoul(keys.at("inverted")), hex.quality.inverted) << context;
     if (!may_fold || flat_blocks.empty()) {
       EXPECT_EQ(keys.at("inverted"), "0") << context;
-      EXPECT_GT(std::stod(keys.at("min_quality")), 0.0) << context;
+      EXPECT_GT(std::stod(keys.at("min_sj")), 0.0) << context;
     } else {
-      std::stringstream blocks(keys.at("inverted_blocks"));
-      for (std::string b; std::getline(blocks, b, ',');) EXPECT_TRUE(flat_blocks.count(b)) << context << ": block " << b;
+      for (const auto& b : folded) EXPECT_TRUE(flat_blocks.count(b)) << context << ": block " << b;
     }
     std::cout << "[ quality  ] " << context << "\n";
   };
@@ -113,12 +101,22 @@ const std::vector<json> kCoarseAndCells8 = {json{{"cells", 3}}, json{{"cells", 8
 TEST(HexJournalsValidity, Cube3Sheets) { expect_valid(kE2e / "cube_3_sheets.jsonl", kCoarseAndCells8); }
 TEST(HexJournalsValidity, Cube6Sheets) { expect_valid(kE2e / "cube_6_sheets.jsonl", kCoarseAndCells8); }
 TEST(HexJournalsValidity, CylinderOGrid) { expect_valid(kE2e / "cylinder_ogrid.jsonl", kCoarseAndCells8); }
+TEST(HexJournalsValidity, CylinderRule5) { expect_valid(kE2e / "cylinder_rule5.jsonl", kCoarseAndCells8); }
 TEST(HexJournalsValidity, LBlock5Sheets) { expect_valid(kE2e / "l_block_5_sheets.jsonl", kCoarseAndCells8); }
+TEST(HexJournalsValidity, RoundedCubeOGrid) { expect_valid(kE2e / "rounded_cube_ogrid.jsonl", kCoarseAndCells8); }
+// The demo also at cells 29 (4 blocks, 97,556 hexes).
 TEST(HexJournalsValidity, Demo) {
-  expect_valid(std::filesystem::path(DUALBLOCK_TEST_DATA_DIR) / ".." / ".." / "data" / "demo" / "demo.jsonl", kCoarseAndCells8);
+  std::vector<json> r = kCoarseAndCells8;
+  r.push_back(json{{"cells", 29}});
+  expect_valid(std::filesystem::path(DUALBLOCK_TEST_DATA_DIR) / ".." / ".." / "data" / "demo" / "demo.jsonl", r);
 }
-// S7 also at cells 14 (98,784 hexes): its blocks 30 and 31 have flat angles (find_flat_block_angles).
-TEST(HexJournalsValidity, MamboS7) { expect_valid(kE2e / "mambo" / "S7.jsonl", kCoarseAndCells8, {json{{"cells", 14}}}); }
+// S7 also at cells 14 (98,784 hexes), valid although its blocks 30 and 31 have flat angles
+// (find_flat_block_angles): finer meshes may fold there.
+TEST(HexJournalsValidity, MamboS7) {
+  std::vector<json> r = kCoarseAndCells8;
+  r.push_back(json{{"cells", 14}});
+  expect_valid(kE2e / "mambo" / "S7.jsonl", r);
+}
 // Skipped while its blocks leave gaps.
 TEST(HexJournalsValidity, MamboS40) { expect_valid(kE2e / "mambo" / "S40.jsonl", kCoarseAndCells8); }
 TEST(HexJournalsValidity, MamboI11oS1) { expect_valid(kE2e / "mambo" / "i11o_s1.jsonl", kCoarseAndCells8); }

@@ -116,6 +116,18 @@ TEST(HexOptimisation, GenerateRunsItUnlessTurnedOff) {
   EXPECT_FALSE(passes.optimised);
 }
 
+TEST(HexOptimisation, BlockCornerAnglesAreRightInABoxAndOver180WhereACornerFolds) {
+  HexMesh mesh = raw_mesh(cube(), 2);
+  const std::vector<double> angles = block_corner_angles(mesh);
+  ASSERT_EQ(angles.size(), mesh.blocks.size());
+  for (double a : angles) EXPECT_NEAR(a, 90.0, 1e-9);
+  // Block 0's corner 0 pushed past the opposite corner of its hex: the corner folds.
+  const HexBlockGrid& g = mesh.blocks[0];
+  const std::uint32_t corner = mesh.hexes[g.first_hex][0], opposite = mesh.hexes[g.first_hex][6];
+  mesh.points[corner] = mesh.points[opposite] + 0.1 * (mesh.points[opposite] - mesh.points[corner]);
+  EXPECT_GT(block_corner_angles(mesh)[0], 180.0);
+}
+
 TEST(HexOptimisation, BadInputIsAnErrorValue) {
   HexMesh mesh = raw_mesh(cube(), 2);
   HexOptimiseOptions bad;
