@@ -514,7 +514,7 @@ void improve_region(Context& cx, const std::vector<char>& movable, HexOptimiseRe
 }
 
 Status check_inputs(const HexMesh& mesh, const GeometryModel& geometry, const HexOptimiseOptions& options) {
-  if (!(options.target_quality >= -1 && options.target_quality <= 1.5) || options.rings < 0 || options.untangle_rings < 0 || options.stall_iterations < 1 || options.max_restarts < 0 ||
+  if (!(options.target_quality >= -1 && options.target_quality <= 1.5) || options.rings < 0 || options.untangle_rings < 0 || options.stall_iterations < 1 || options.max_retries < 0 ||
       options.untangle_iterations < 0 || options.quality_sweeps < 0 || options.lift_sweeps < 0 || !(options.volume_weight >= 0 && options.volume_weight < 1))
     return Error{ErrorKind::usage, "hex optimisation: an option is out of range (target_quality in [-1, 1.5], rings, restarts, "
                                    "iterations and sweeps >= 0, volume_weight in [0, 1))"};
@@ -569,18 +569,20 @@ Expected<HexOptimiseReport> optimise_hex_mesh(HexMesh& mesh, const BoundaryProje
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.hexes.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
       for (std::size_t h = r.begin(); h < r.end(); ++h) cx.target[h] = hex_target(cx.corners(static_cast<std::uint32_t>(h)));
     });
-    // Untangling around the inverted hexes only. While hexes stay inverted it starts again from
-    // the interpolated mesh, lowering the regulariser faster: slow lowering lets the sweeps drift
-    // the region around a fold (S7 at 130k hexes keeps 4), fast lowering is rougher on the rest
-    // (S7 at cells 8: min 0.19 against 0.27), so it comes second.
+    // Untangling around the inverted hexes only. While hexes stay inverted: again around those
+    // left, on twice the rings (S7 at cells 8: 0.27 where a restart gives 0.19); then from the
+    // interpolated mesh again, lowering the regulariser faster (slow lowering lets the sweeps drift
+    // the region around a fold: S7 at 130k hexes keeps 4 inverted, fast lowering none).
     const std::vector<double> interpolated_sj = q.scaled_jacobian;
     const std::vector<Vec3> interpolated = mesh.points;
     auto start = std::chrono::steady_clock::now();
-    for (int attempt = 0; q.inverted > 0 && attempt <= options.max_restarts; ++attempt) {
-      if (attempt > 0) ++report.restarts, mesh.points = interpolated;
-      const std::vector<char> movable = region_nodes(cx, interpolated_sj, 1e-300, options.untangle_rings);
+    for (int attempt = 0; q.inverted > 0 && attempt <= options.max_retries; ++attempt) {
+      const bool restart = attempt > 0 && attempt % 2 == 0;
+      if (restart) ++report.restarts, mesh.points = interpolated;
+      const int rings = attempt % 2 == 1 ? 2 * options.untangle_rings : options.untangle_rings;
+      const std::vector<char> movable = region_nodes(cx, restart ? interpolated_sj : q.scaled_jacobian, 1e-300, rings);
       report.region_nodes = static_cast<std::size_t>(std::count(movable.begin(), movable.end(), char(1)));
-      untangle_region(cx, movable, std::min(0.1 + 0.2 * attempt, 0.5), report, callbacks);
+      untangle_region(cx, movable, std::min(0.1 + 0.1 * attempt, 0.5), report, callbacks);
       q = measure_hex_quality(mesh, nullptr);
     }
     report.untangle_seconds = seconds_since(start);

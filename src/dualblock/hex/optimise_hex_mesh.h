@@ -17,11 +17,12 @@ struct HexOptimiseOptions {
   // their nodes plus `rings` layers of hexes around them. 1 optimises every node that can move.
   double target_quality = 0.5;
   int rings = 2;
-  // Untangling runs on the nodes of the inverted hexes plus `untangle_rings` layers of hexes; while
-  // hexes stay inverted it starts again from the interpolated mesh, lowering its regulariser
-  // faster, this many times.
+  // Untangling runs on the nodes of the inverted hexes plus `untangle_rings` layers of hexes. While
+  // hexes stay inverted, up to `max_retries` more attempts alternate: around the hexes left on
+  // twice the rings, then from the interpolated mesh again (a restart), each lowering the
+  // regulariser faster than the one before.
   int untangle_rings = 3;
-  int max_restarts = 1;
+  int max_retries = 2;
   int untangle_iterations = 60;  // regulariser updates (one Gauss-Seidel sweep each) at most
   // Untangling stops when the count of inverted hexes has not dropped for this many updates.
   int stall_iterations = 8;
@@ -33,7 +34,7 @@ struct HexOptimiseOptions {
 
 struct HexOptimiseReport {
   std::vector<std::string> passes;  // what ran, in order: "untangle", "quality", "lift"
-  int restarts = 0;                 // untangling restarts after the first attempt
+  int restarts = 0;                 // untangling restarts from the interpolated mesh
   int untangle_iterations = 0;      // over all attempts
   int quality_sweeps = 0;
   std::size_t region_nodes = 0;     // movable nodes of the last attempt
