@@ -575,6 +575,8 @@ Expected<HexOptimiseReport> optimise_hex_mesh(HexMesh& mesh, const BoundaryProje
     // the region around a fold: S7 at 130k hexes keeps 4 inverted, fast lowering none).
     const std::vector<double> interpolated_sj = q.scaled_jacobian;
     const std::vector<Vec3> interpolated = mesh.points;
+    std::vector<Vec3> best = mesh.points;
+    HexQuality best_q = q;
     auto start = std::chrono::steady_clock::now();
     for (int attempt = 0; q.inverted > 0 && attempt <= options.max_retries; ++attempt) {
       const bool restart = attempt > 0 && attempt % 2 == 0;
@@ -584,7 +586,12 @@ Expected<HexOptimiseReport> optimise_hex_mesh(HexMesh& mesh, const BoundaryProje
       report.region_nodes = static_cast<std::size_t>(std::count(movable.begin(), movable.end(), char(1)));
       untangle_region(cx, movable, std::min(0.1 + 0.1 * attempt, 0.5), report, callbacks);
       q = measure_hex_quality(mesh, nullptr);
+      // The best attempt is kept: fewest inverted, then the higher minimum.
+      if (attempt == 0 || q.inverted < best_q.inverted ||
+          (q.inverted == best_q.inverted && q.min_scaled_jacobian > best_q.min_scaled_jacobian))
+        best = mesh.points, best_q = q;
     }
+    if (report.untangle_iterations > 0 && mesh.points != best) mesh.points = best, q = best_q;
     report.untangle_seconds = seconds_since(start);
     start = std::chrono::steady_clock::now();
     const std::vector<char> movable = region_nodes(cx, q.scaled_jacobian, options.target_quality, options.rings);
