@@ -325,15 +325,21 @@ bool lift_worst(Context& cx, std::uint32_t v) {
 std::size_t lift_worst_hexes(Context& cx, const std::vector<std::uint32_t>& poor, int sweeps) {
   const HexMesh& mesh = cx.mesh;
   std::size_t moves = 0;
+  double last_worst = -kInfinity;
   for (int s = 0; s < sweeps; ++s) {
     std::vector<char> nodes(mesh.points.size(), 0);
     bool any = false;
+    double worst = kInfinity;
     for (std::uint32_t h : poor) {
       const double q = verdict_hex_scaled_jacobian(cx.corners(h));
+      worst = std::min(worst, q);
       if (q < cx.options.target_quality)
         for (std::uint32_t v : mesh.hexes[h]) nodes[v] = mesh.point_on[v].dim != 0, any = true;
     }
-    if (!any) break;
+    // Done when no poor hex is left, or the worst of them rose by less than 1e-3 in three sweeps
+    // (the rest of the sweeps would only polish hexes above it).
+    if (!any || (s % 3 == 0 && s > 0 && worst < last_worst + 1e-3)) break;
+    if (s % 3 == 0) last_worst = worst;
     std::size_t moved = 0;
     for (const auto& cls : colour_classes(mesh, cx.hexes_of, nodes)) {
       std::atomic<std::size_t> count{0};

@@ -47,14 +47,16 @@ struct HexOptimiseReport {
   double untangle_seconds = 0, quality_seconds = 0, lift_seconds = 0;
 };
 
-// Moves the nodes of the region around the poor hexes to minimise, over 9 frames per hex (the 8
+// Moves the nodes around the inverted, then the poor, hexes to minimise, over 9 frames per hex (the 8
 // corner frames and the centre's principal axes, the Jacobians Verdict's scaled Jacobian takes the
 // minimum over), the energy of Garanzha, Kaporin, Kudryavtseva, Protais, Ray and Sokolov ("Foldover-
 // free maps in 50 lines of code", 2021): f = (1 - t) |T|^2 / (3 chi(D)^(2/3)) + t (D^2 + 1) / (2 chi(D)),
 // T = J W^-1 the frame against its target (right angles, the hex's mean edge length per axis),
 // D = det T, chi(D, e) = (D + sqrt(e^2 + D^2)) / 2.
-// "untangle" (only when a frame is inverted): e is lowered after each sweep from the worst D and
-// the energy decrease (the paper's rule) until every frame is positive. "quality": e = 0, a barrier
+// "untangle" (only when a hex is inverted), on the inverted hexes and untangle_rings layers around
+// them: e is lowered after each sweep from the worst D and the energy decrease (the paper's rule)
+// until every frame is positive, or the inverted count stalls; retries as HexOptimiseOptions says,
+// the best attempt kept. "quality", on the hexes below target_quality and `rings` layers: e = 0, a barrier
 // infinite on inverted frames, so no sweep inverts a hex; sweeps stop when the energy stalls; a move
 // may not lower the worst hex around the node below min(target_quality, its value before).
 // "lift": a pattern search per node of the hexes still below target_quality that only raises the
