@@ -1,8 +1,12 @@
 // Hex meshing benchmark (issues 6 and 15): generation and optimisation time, and the quality before
 // and after the optimisation, as a table.
-// Usage: bench_hex [--hexes N] [--cells N] [JOURNAL...]
+// Usage: bench_hex [--hexes N] [--cells N] [--size S] [JOURNAL...]
 // Default: the 8-block cube (tests/e2e/cube_6_sheets.jsonl), MAMBO S7 and S40 (tests/e2e/mambo) at
-// about N = 1,000,000 hexes: the same count on every block edge, round(cbrt(N / blocks)), or --cells.
+// about N = 1,000,000 hexes: the same count on every block edge, round(cbrt(N / blocks)), or --cells,
+// or the `hex` command's cell size --size (S7 at 1.5: 130,302 hexes). A journal whose blocks `hex`
+// refuses (S40 today) prints the reason and the others go on.
+// Columns: optimise in wall seconds and, in brackets, processor seconds of all threads (on a shared
+// machine wall time counts the others' load); the per-stage times go to stderr.
 // Each journal runs once through a Session (CAD projection as the CLI uses it; its time is not
 // counted). "generate" is generate_hex_mesh without optimisation or smoothing; "optimise" is
 // optimise_hex_mesh on that mesh; "smooth" the guarded smoothing after it (the `hex` command's

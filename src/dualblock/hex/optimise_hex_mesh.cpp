@@ -336,10 +336,10 @@ std::size_t lift_worst_hexes(Context& cx, const std::vector<std::uint32_t>& poor
       if (q < cx.options.target_quality)
         for (std::uint32_t v : mesh.hexes[h]) nodes[v] = mesh.point_on[v].dim != 0, any = true;
     }
-    // Done when no poor hex is left, or the worst of them rose by less than 1e-3 in three sweeps
+    // Done when no poor hex is left, or the worst of them rose by less than 1e-4 in five sweeps
     // (the rest of the sweeps would only polish hexes above it).
-    if (!any || (s % 3 == 0 && s > 0 && worst < last_worst + 1e-3)) break;
-    if (s % 3 == 0) last_worst = worst;
+    if (!any || (s % 5 == 0 && s > 0 && worst < last_worst + 1e-4)) break;
+    if (s % 5 == 0) last_worst = worst;
     std::size_t moved = 0;
     for (const auto& cls : colour_classes(mesh, cx.hexes_of, nodes)) {
       std::atomic<std::size_t> count{0};
