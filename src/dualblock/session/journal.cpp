@@ -119,6 +119,11 @@ Status validate_command(const nlohmann::json& command) {
       for (const auto& [name, f] : spec->second) known += (known.empty() ? "" : ", ") + name;
       return input_error(fmt::format("'{}': unknown field '{}' (fields: {})", spec->first, key, known));
     }
+    const bool integer = field->second.type == FieldType::positive_integer ||
+                         field->second.type == FieldType::nonnegative_integer;
+    if (integer && value.is_number_unsigned() && !is_int64(value))
+      return input_error(fmt::format("'{}': field '{}' is out of range, got {} (the largest is {})", spec->first, key,
+                                     value.dump(), field->second.max > 0 ? field->second.max : INT64_MAX));
     if (!has_type(value, field->second.type))
       return input_error(fmt::format("'{}': field '{}' must be {}, got {}", spec->first, key,
                                      type_name(field->second.type), value.dump()));

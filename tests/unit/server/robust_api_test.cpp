@@ -171,6 +171,7 @@ TEST_F(CubeApi, IdsAndCountsAreNotTruncated) {
   EXPECT_TRUE(contains(error_of(r), "there is no sheet 4294967297")) << r.body;
   r = post(api(), "/api/remove", {{"id", 18446744073709551615ULL}});
   EXPECT_EQ(r.status, 400);
+  EXPECT_TRUE(contains(error_of(r), "'remove_sheet': field 'id' is out of range, got 18446744073709551615")) << r.body;
   EXPECT_EQ(get(api(), "/api/sheets/4294967297").status, 404);
   EXPECT_EQ(get(api(), "/api/sheets/99999999999999999999").status, 400);
   r = post(api(), "/api/hex", {{"cells", 4294967297LL}});
