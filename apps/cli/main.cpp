@@ -229,6 +229,56 @@ int run_sheet(const std::string& model_path, std::optional<std::size_t> tets, co
   return kExitOk;
 }
 
+// One line per offset of the scan, and a strip of ticks (+ closed, x stopped, . no sheet).
+void print_scan(const nlohmann::json& scan) {
+  std::string strip;
+  for (const auto& e : scan.at("offsets")) strip += e.at("status") == "closed" ? '+' : e.at("status") == "stopped" ? 'x' : '.';
+  std::cout << fmt::format("scan along axis ({:.3f}, {:.3f}, {:.3f}), step {:g}: {} of {} offsets close\n",
+                           scan["axis"][0].get<double>(), scan["axis"][1].get<double>(), scan["axis"][2].get<double>(),
+                           scan["step"].get<double>(), scan["closed"].get<std::size_t>(), scan["offsets"].size());
+  std::cout << fmt::format("  {:g} [{}] {:g}\n", scan["offsets"].front()["offset"].get<double>(), strip,
+                           scan["offsets"].back()["offset"].get<double>());
+  for (const auto& e : scan.at("offsets")) {
+    std::string where;
+    if (e.contains("error")) where = e["error"].get<std::string>();
+    for (const auto& stop : e.value("stops", nlohmann::json::array())) {
+      where += where.empty() ? "" : "; ";
+      where += stop["reason"].get<std::string>();
+      if (stop.contains("line")) where += fmt::format(" {}", stop["line"].get<std::size_t>());
+      if (stop.contains("point")) where += fmt::format(" {}", stop["point"].get<std::size_t>());
+      where += fmt::format(" at ({:.4g}, {:.4g}, {:.4g})", stop["at"][0].get<double>(), stop["at"][1].get<double>(),
+                           stop["at"][2].get<double>());
+    }
+    std::cout << fmt::format("  {:>10.4g}  {:<7}  {:>8}  {}\n", e["offset"].get<double>(), e["status"].get<std::string>(),
+                             e.value("tets", std::size_t(0)), where);
+  }
+}
+
+int run_scan(const std::string& model_path, std::optional<std::size_t> tets, std::optional<double> tau,
+             const std::string& at, const std::string& dir, double range, std::optional<double> step,
+             const CommonOptions& common) {
+  const auto at_v = parse_vec3(at);
+  if (!at_v) return report_error({ErrorKind::usage, "--at must be three numbers X,Y,Z, got '" + at + "'"});
+  const auto dir_v = parse_vec3(dir);
+  if (!dir_v) return report_error({ErrorKind::usage, "--dir must be three numbers DX,DY,DZ, got '" + dir + "'"});
+  Session session(session_options(common));
+  nlohmann::json load = {{"cmd", "load"}, {"path", fs::absolute(model_path).string()}};
+  if (tets) load["tets"] = *tets;
+  if (auto ok = session.execute(load, fs::current_path()); !ok) return report_error(ok.error());
+  nlohmann::json frame = {{"cmd", "frame"}};
+  if (tau) frame["tau"] = *tau;
+  if (auto ok = session.execute(frame, fs::current_path()); !ok) return report_error(ok.error());
+  nlohmann::json command = {{"cmd", "scan"}, {"at", *at_v}, {"dir", *dir_v}, {"range", range}};
+  if (step) command["step"] = *step;
+  if (auto ok = session.execute(command, fs::current_path()); !ok) return report_error(ok.error());
+  const nlohmann::json report = session.report();
+  if (common.json)
+    std::cout << report.dump(2) << "\n";
+  else
+    print_scan(report.at("scans").back());
+  return kExitOk;
+}
+
 int write_report(const fs::path& out_dir, const nlohmann::json& report) {
   std::error_code ec;
   fs::create_directories(out_dir, ec);
@@ -379,6 +429,19 @@ int main(int argc, char** argv) {
   sheet->add_option("-o,--output", sheet_output, "Write the sheet's surface as legacy VTK");
   sheet->add_flag("--json", common.json, "Print the report as JSON");
 
+  std::string scan_at, scan_dir;
+  double scan_range = 0;
+  std::optional<double> scan_step, scan_tau;
+  auto* scan = app.add_subcommand("scan", "Trace one pick at a range of offsets along its axis: which offsets close");
+  scan->add_option("MODEL", model_path, "CAD or mesh file")->required();
+  scan->add_option("--tets", tets, "Target tet count when meshing CAD")->check(tets_range);
+  scan->add_option("--tau", scan_tau, "MBO diffusion time of the field (see frame)")->check(kFinite & CLI::PositiveNumber);
+  scan->add_option("--at", scan_at, "The pick X,Y,Z (world coordinates)")->required();
+  scan->add_option("--dir", scan_dir, "Requested sheet normal DX,DY,DZ (the closest frame axis is the scan's line)")->required();
+  scan->add_option("--range", scan_range, "Offsets from -RANGE to RANGE along the axis")->required()->check(kFinite & CLI::PositiveNumber);
+  scan->add_option("--step", scan_step, "Between offsets (default: the picked tet's mean edge length)")->check(kFinite & CLI::PositiveNumber);
+  scan->add_flag("--json", common.json, "Print the report as JSON");
+
   std::string journal, out_dir;
   auto* run = app.add_subcommand("run", "Run a journal (JSON lines of commands) and print the report");
   run->add_option("JOURNAL", journal, "Journal file (.jsonl)")->required();
@@ -405,7 +468,7 @@ int main(int argc, char** argv) {
                     "the working folder); resume with dualblock run");
 
   // Model scripts: every command that loads a model takes them.
-  for (CLI::App* sub : {info, frame, sheet, run, demo, serve}) {
+  for (CLI::App* sub : {info, frame, sheet, scan, run, demo, serve}) {
     sub->add_flag("--trust-geo", common.trust_geo,
                   "Let a .geo run shell commands and read files outside its folder (refused otherwise)");
     sub->add_option("--geo-time-limit", common.geo_time_limit_s,
@@ -428,6 +491,7 @@ int main(int argc, char** argv) {
       if (!sheet_boundary && sheet_dir.empty()) return report_error({ErrorKind::usage, "give --dir DX,DY,DZ or --boundary"});
       return run_sheet(model_path, tets, sheet_at, sheet_dir, sheet_boundary, sheet_output, common);
     }
+    if (*scan) return run_scan(model_path, tets, scan_tau, scan_at, scan_dir, scan_range, scan_step, common);
     if (*run) return run_journal_command(journal, out_dir, common);
     if (*demo) return run_demo(demo_out, common);
     if (*serve) {

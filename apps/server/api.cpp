@@ -479,7 +479,7 @@ ApiResponse Api::route(const ApiRequest& request) {
   static const std::map<std::string, std::string> kCommandAliases = {
       {"/api/load", "load"},     {"/api/frame", "frame"}, {"/api/remove", "remove_sheet"},
       {"/api/undo", "undo"},     {"/api/redo", "redo"},   {"/api/check", "check"},
-      {"/api/blocks", "blocks"}, {"/api/hex", "hex"},     {"/api/export", "export"}};
+      {"/api/blocks", "blocks"}, {"/api/hex", "hex"},     {"/api/export", "export"}, {"/api/scan", "scan"}};
   if (post) {
     if (p == "/api/command") return run_command(body);
     if (auto it = kCommandAliases.find(p); it != kCommandAliases.end()) {

@@ -223,12 +223,64 @@ nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets) {
                             {"angle_deg", s.sheet->start_angle_deg},
                             {"next_angle_deg", s.sheet->start_next_angle_deg}};
     list.back()["warnings"] = s.sheet->warnings;
+    if (const auto& snap = s.sheet->snap) {
+      const Vec3& p = snap->picked;
+      list.back()["snap"] = {{"radius", snap->radius},
+                             {"step", snap->step},
+                             {"offset", snap->offset ? nlohmann::json(*snap->offset) : nlohmann::json()},
+                             {"picked", {p[0], p[1], p[2]}},
+                             {"tried", snap->tried}};
+    }
     if (!s.sheet->cuts.empty()) {
       Vec3 lo = s.sheet->cuts.front().point, hi = lo;
       for (const EdgeCut& c : s.sheet->cuts)
         for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], c.point[k]), hi[k] = std::max(hi[k], c.point[k]);
       list.back()["bbox"] = {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
     }
+  }
+  return list;
+}
+
+nlohmann::json scans_report(const std::vector<std::shared_ptr<const ScanStage>>& scans) {
+  using nlohmann::json;
+  const auto vec = [](const Vec3& v) { return json::array({v[0], v[1], v[2]}); };
+  json list = json::array();
+  for (const auto& stage : scans) {
+    const SheetScan& scan = stage->scan;
+    json offsets = json::array();
+    std::size_t closed = 0;
+    for (const ScanEntry& e : scan.entries) {
+      json entry = {{"offset", e.offset}, {"at", vec(e.at)}};
+      if (!e.traced) {
+        entry["status"] = "none";
+        entry["error"] = e.error;
+      } else {
+        closed += e.status == SheetStatus::closed;
+        json stops = json::array();
+        for (const SheetStop& stop : e.stops) {
+          json j = {{"reason", to_string(stop.reason)}, {"at", vec(stop.at)}, {"tets", stop.tets}};
+          if (stop.singular_entity != UINT32_MAX)
+            j[stop.reason == SheetStop::Reason::singular_point ? "point" : "line"] = stop.singular_entity;
+          stops.push_back(std::move(j));
+        }
+        entry["status"] = e.status == SheetStatus::closed ? "closed" : "stopped";
+        entry["tets"] = e.tets;
+        entry["stops"] = std::move(stops);
+        entry["bbox"] = e.bbox;
+        entry["axis"] = vec(e.axis);
+      }
+      offsets.push_back(std::move(entry));
+    }
+    const auto nearest = scan.nearest_closed();
+    list.push_back({{"at", vec(scan.point)},
+                    {"dir", vec(scan.direction)},
+                    {"axis", vec(scan.axis)},
+                    {"range", stage->range},
+                    {"step", scan.step},
+                    {"closed", closed},
+                    {"nearest_closed", nearest ? json(*nearest) : json()},
+                    {"offsets", std::move(offsets)},
+                    {"time_ms", 1000 * stage->seconds}});
   }
   return list;
 }

@@ -1,5 +1,8 @@
 #pragma once
 // The stable JSON report of a loaded model (keys documented in docs/journal.md).
+#include <memory>
+#include <vector>
+
 #include <nlohmann/json.hpp>
 
 #include "dualblock/io/model.h"
@@ -27,12 +30,14 @@ struct FrameStage;
 nlohmann::json frame_report(const FrameStage& stage);
 
 struct SessionSheet;
+struct ScanStage;
 struct CheckStage;
 struct BlockStructure;
 struct HexStage;
 // sheets[]: {id, kind, tets, status, stops: [{reason, at, message}], self_intersections, time_ms, offset,
 // start: {at, normal, axis, dir, angle_deg, next_angle_deg}, warnings, bbox}.
 nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets);
+nlohmann::json scans_report(const std::vector<std::shared_ptr<const ScanStage>>& scans);
 // validity.{valid, dual_zones, dual_nodes, violations: [{rule, message, zones, entities, at}]}.
 nlohmann::json validity_report(const CheckStage& check);
 // blocks.{count, nodes, faces, boundary_faces, edges, min_corner_jacobian, conforming, problems}.

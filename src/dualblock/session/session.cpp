@@ -48,7 +48,7 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
     state_ = std::move(before);
     return ok;
   }
-  if (cmd != "export") {
+  if (cmd != "export" && cmd != "scan") {
     undo_.push_back(std::move(before));
     redo_.clear();
   }
@@ -61,6 +61,7 @@ Status Session::dispatch(const std::string& cmd, const nlohmann::json& command, 
   if (cmd == "frame") return frame(command);
   if (cmd == "sheet" || cmd == "boundary_sheet" || cmd == "plane_sheet") return add_sheet(command);
   if (cmd == "remove_sheet") return remove_sheet(command);
+  if (cmd == "scan") return run_scan(command);
   if (cmd == "check") return run_check(command);
   if (cmd == "blocks") return run_blocks();
   if (cmd == "hex") return run_hex(command);
@@ -97,6 +98,7 @@ Status Session::load(const nlohmann::json& command, const std::filesystem::path&
   state_.model = std::make_shared<const Model>(std::move(*model));
   state_.frames.reset();
   state_.sheets.clear();
+  state_.scans.clear();
   state_.check.reset();
   state_.blocks.reset();
   state_.hex.reset();
@@ -131,6 +133,7 @@ Status Session::frame(const nlohmann::json& command) {
   }
   stage->singularities = detect_singularities(state_.model->mesh, stage->field);
   state_.frames = stage;
+  state_.scans.clear();
   if (auto ok = retrace_sheets(*stage); !ok) return ok;
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   state_.check.reset();
@@ -237,8 +240,12 @@ Expected<DualSheet> Session::trace(const nlohmann::json& command) {
     if (!locator().inside(at))
       return input_error(fmt::format("'sheet': the point {} is outside the part", point_text(at)));
     // Through the picked point itself (not its tet's centre): the journal's points are the sheet's.
-    sheet = trace_sheet(state_.model->mesh, state_.frames->field, state_.frames->singularities, locator(), at, dir,
-                        options_.sheet);
+    if (command.contains("snap"))
+      sheet = trace_sheet_snapped(state_.model->mesh, state_.frames->field, state_.frames->singularities, locator(), at,
+                                  dir, command.at("snap").get<double>(), options_.sheet);
+    else
+      sheet = trace_sheet(state_.model->mesh, state_.frames->field, state_.frames->singularities, locator(), at, dir,
+                          options_.sheet);
   }
   if (!sheet) return Error{sheet.error().kind, fmt::format("'{}' at {}: {}", name, point_text(at), sheet.error().message)};
   return sheet;
@@ -290,6 +297,33 @@ Status Session::remove_sheet(const nlohmann::json& command) {
   state_.check.reset();
   state_.blocks.reset();
   state_.hex.reset();
+  return Ok{};
+}
+
+// A report, not a sheet: the pick traced at offsets along its axis (scan_sheet), kept for the report
+// until the field changes.
+Status Session::run_scan(const nlohmann::json& command) {
+  if (!state_.model) return input_error("'scan': no model is loaded (run 'load' first)");
+  if (!state_.frames) return input_error("'scan': no frame field (run 'frame' first)");
+  const Vec3 at = vec3_of(command.at("at")), dir = vec3_of(command.at("dir"));
+  if (!(norm(dir) > 0)) return input_error("'scan': 'dir' must not be the zero vector");
+  if (!near_the_part(state_.model->mesh, at) || !locator().inside(at))
+    return input_error(fmt::format("'scan': the point {} is outside the part", point_text(at)));
+  ScanOptions scan;
+  scan.range = command.at("range").get<double>();
+  scan.step = command.value("step", 0.0);
+  options_.callbacks.report_progress("scan", -1);
+  const auto start = std::chrono::steady_clock::now();
+  auto result = scan_sheet(state_.model->mesh, state_.frames->field, state_.frames->singularities, locator(), at, dir,
+                           scan, options_.sheet);
+  if (!result) return Error{result.error().kind, fmt::format("'scan' at {}: {}", point_text(at), result.error().message)};
+  auto stage = std::make_shared<ScanStage>();
+  stage->command = command;
+  stage->scan = std::move(*result);
+  stage->range = scan.range;
+  stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  state_.scans.push_back(std::move(stage));
+  options_.callbacks.report_progress("scan", 1);
   return Ok{};
 }
 
@@ -435,6 +469,7 @@ nlohmann::json Session::report() const {
     r["timings_s"]["frame"] = state_.frames->seconds;
   }
   if (state_.model && state_.frames) r["sheets"] = sheets_report(state_.sheets);
+  if (!state_.scans.empty()) r["scans"] = scans_report(state_.scans);
   if (state_.check) {
     r["validity"] = validity_report(*state_.check);
     r["timings_s"]["check"] = state_.check->seconds;

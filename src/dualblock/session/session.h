@@ -20,6 +20,7 @@
 #include "dualblock/hex/hex_mesh.h"
 #include "dualblock/hex/hex_quality.h"
 #include "dualblock/sheets/dual_sheet.h"
+#include "dualblock/sheets/scan_sheet.h"
 #include "dualblock/singularity/singularity_graph.h"
 
 namespace dualblock {
@@ -47,6 +48,14 @@ struct SessionSheet {
   std::uint32_t id = 0;
   nlohmann::json command;
   std::shared_ptr<const DualSheet> sheet;
+};
+
+// A `scan` on the current field: its command and what each offset gave (a report, not a sheet).
+struct ScanStage {
+  nlohmann::json command;
+  SheetScan scan;
+  double range = 0;
+  double seconds = 0;
 };
 
 // The dual structure of the current sheets and its validity.
@@ -93,6 +102,7 @@ struct SessionState {
   std::shared_ptr<const FrameStage> frames;  // downstream of model: reset when it changes
   std::vector<SessionSheet> sheets;          // downstream of frames (a new field re-traces them)
   std::uint32_t next_sheet_id = 1;
+  std::vector<std::shared_ptr<const ScanStage>> scans;  // downstream of frames; `scan` is not undone on its own
   std::shared_ptr<const CheckStage> check;   // downstream of sheets
   std::shared_ptr<const BlockStage> blocks;  // downstream of check
   std::shared_ptr<const HexStage> hex;       // downstream of blocks
@@ -104,7 +114,7 @@ class Session {
 
   // Runs one command; relative paths resolve against base_dir. A failed command changes nothing and
   // is not journaled. "undo" and "redo" step through the states before and after each accepted
-  // state-changing command (every command but "export").
+  // state-changing command (every command but "export" and "scan", which only report).
   Status execute(const nlohmann::json& command, const std::filesystem::path& base_dir);
 
   // Traces the sheet of a "sheet" or "boundary_sheet" command without accepting it. Executing the
@@ -135,6 +145,7 @@ class Session {
   Status retrace_sheets(FrameStage& stage);  // on state_.frames == &stage
   Status add_sheet(const nlohmann::json& command);  // sheet, boundary_sheet or plane_sheet
   Status remove_sheet(const nlohmann::json& command);
+  Status run_scan(const nlohmann::json& command);
   Status run_check(const nlohmann::json& command);
   Status run_blocks();
   Status run_hex(const nlohmann::json& command);

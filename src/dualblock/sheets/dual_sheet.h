@@ -111,6 +111,14 @@ struct EdgeCut {
   std::uint32_t wave = 0;
 };
 
+// What `snap` tried (trace_sheet_snapped): offsets along the pick's axis, the one taken.
+struct SheetSnap {
+  double radius = 0, step = 0;
+  std::optional<double> offset;  // the closing offset taken (none closed: the pick's own sheet is kept)
+  Vec3 picked{};                 // the pick; start_point is picked + offset * axis
+  std::size_t tried = 0;         // traces run
+};
+
 struct DualSheet {
   SheetKind kind = SheetKind::field;
   SheetStatus status = SheetStatus::closed;
@@ -132,6 +140,7 @@ struct DualSheet {
   std::size_t face_traces = 0;         // Runge-Kutta face traces (Algorithm 2) run
   std::size_t trace_steps = 0;         // their Runge-Kutta steps
   double boundary_offset = 0;          // boundary sheets: the level set's distance to the surfaces
+  std::optional<SheetSnap> snap;       // field sheets traced with `snap`
   std::size_t trace_fallbacks = 0;     // traces that failed (sheet tangent to the face, path turning back):
                                        // the cut then follows the local plane of the cut it started from
   // Display surface: one point per edge cut (shared between adjacent tets, so it is watertight
