@@ -32,3 +32,8 @@ endif()
 add_executable(bench_blocks blocks_bench.cpp)
 target_link_libraries(bench_blocks PRIVATE dualblock_core)
 target_compile_definitions(bench_blocks PRIVATE DUALBLOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Singular graphs of the shared models at tau 1, 4, 16: lines, points, loops, spurious features.
+add_executable(bench_singularities singularity_bench.cpp)
+target_link_libraries(bench_singularities PRIVATE dualblock_core)
+target_compile_definitions(bench_singularities PRIVATE DUALBLOCK_SHARED_DIR="${DUALBLOCK_SHARED_DIR}")

@@ -106,6 +106,8 @@ void build_zones(const TetMesh& mesh, const GeometryModel& geometry, const Singu
       const double vol = mesh.tet_volume(t);
       volume += vol;
       weighted = weighted + vol * mesh.tet_centroid(t);
+      // Spurious features (too small to be the part's, singularity_graph.h) are no zone's lines or points.
+      if (singularities.spurious_tet(t)) continue;
       if (t.index() < singularities.tet_point.size() && singularities.tet_point[t.index()] != UINT32_MAX)
         zone.points.push_back(singularities.tet_point[t.index()]);
       if (t.index() < singularities.tet_line.size() && singularities.tet_line[t.index()] != UINT32_MAX)

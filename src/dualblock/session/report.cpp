@@ -157,6 +157,7 @@ nlohmann::json frame_report(const FrameStage& stage) {
                 {"alignment_deg_max", stage.metrics.alignment_deg_max},
                 {"alignment_deg_mean", stage.metrics.alignment_deg_mean},
                 {"iterations", stage.metrics.iterations},
+                {"tau", stage.tau ? nlohmann::json(*stage.tau) : nlohmann::json()},
                 {"max_file_deviation_deg", stage.max_file_deviation_deg}};
   // The sheets a second `frame` traced again from their picks: which now stop.
   json retraced = json::array();
@@ -179,13 +180,17 @@ nlohmann::json frame_report(const FrameStage& stage) {
                      {"tets", line.tets.size()},
                      {"length", line.length},
                      {"direction", {line.direction[0], line.direction[1], line.direction[2]}},
-                     {"ends", ends}});
+                     {"ends", ends},
+                     {"edge_length", line.edge_length},
+                     {"spurious", line.spurious}});
   }
   json points = json::array();
   for (const SingularPoint& p : g.points)
     points.push_back({{"boundary", p.boundary}, {"tets", p.tets.size()}, {"at", {p.position[0], p.position[1], p.position[2]}},
-                      {"lines", p.lines}});
+                      {"lines", p.lines}, {"spurious", p.spurious}});
   r["singularity"] = {{"singular_tets", g.singular_tets()},
+                      {"lines_spurious", g.spurious_lines()},
+                      {"points_spurious", g.spurious_points()},
                       {"lines", g.lines.size()},
                       {"points_interior", g.interior_points()},
                       {"points_boundary", g.boundary_points()},

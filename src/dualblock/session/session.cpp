@@ -126,6 +126,7 @@ Status Session::frame(const nlohmann::json& command) {
     if (command.contains("tau")) options.tau_factor = command.at("tau").get<double>();
     if (command.contains("weights"))
       options.weights = command.at("weights").get<std::string>() == "cotan" ? EdgeWeights::cotan : EdgeWeights::uniform;
+    stage->tau = options.tau_factor;
     auto result = generate_frame_field(state_.model->mesh, state_.model->geometry, options, options_.callbacks);
     if (!result) return result.error();
     stage->field = std::move(result->field);

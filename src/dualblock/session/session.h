@@ -38,6 +38,7 @@ struct FrameStage {
   FrameFieldMetrics metrics;
   SingularityGraph singularities;
   double max_file_deviation_deg = 0;  // source "file": largest re-orthonormalisation correction
+  std::optional<double> tau;          // source "generate": the MBO diffusion time factor used
   double seconds = 0;                 // frame field + singularity detection (+ re-tracing the sheets)
   std::vector<RetracedSheet> retraced;  // the sheets there were, in id order, traced on this field
 };

@@ -175,7 +175,7 @@ void adjust_offset_to_lines(const TetMesh& mesh, const SingularityGraph& singula
   std::vector<std::uint32_t> close_lines;
   for (std::uint32_t t = 0; t < mesh.num_tets(); ++t) {
     const std::uint32_t line = singularities.tet_line[t];
-    if (line == UINT32_MAX || line >= singularities.lines.size()) continue;
+    if (line == UINT32_MAX || line >= singularities.lines.size() || singularities.lines[line].spurious) continue;
     if (std::abs(dot(singularities.lines[line].direction, normal)) >= std::sqrt(0.5)) continue;
     for (VertexId v : mesh.tet_vertices(TetId(t))) {
       const double d = layer.distance[v.index()];

@@ -402,7 +402,9 @@ void Engine::process(const Candidate& cand, std::uint32_t wave) {
   }
   const TetSingularity cls = sing_.tet_class[t.index()];
   bool plane_mode = false;
-  if (cls == TetSingularity::point) {
+  if (cls != TetSingularity::regular && sing_.spurious_tet(t)) {
+    plane_mode = true;  // a spurious line or point (too small to be the part's): crossed, the normal carried
+  } else if (cls == TetSingularity::point) {
     const std::uint32_t p = sing_.tet_point[t.index()];
     const Vec3 at = p < sing_.points.size() ? sing_.points[p].position : mesh_.tet_centroid(t);
     add_stop(SheetStop::Reason::singular_point, t, p,
@@ -411,7 +413,7 @@ void Engine::process(const Candidate& cand, std::uint32_t wave) {
                          p == kNone ? -1 : static_cast<long>(p), fmt_point(at), t.value));
     return;
   }
-  if (cls == TetSingularity::line || cls == TetSingularity::line_end) {
+  if (!plane_mode && (cls == TetSingularity::line || cls == TetSingularity::line_end)) {
     const std::uint32_t l = sing_.tet_line[t.index()];
     double c = 0;
     if (l < sing_.lines.size()) c = std::abs(dot(n_in, normalized(sing_.lines[l].direction)));

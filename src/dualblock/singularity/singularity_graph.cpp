@@ -488,7 +488,39 @@ SingularityGraph detect_singularities(const TetMesh& mesh, const FrameField& fie
     line.mixed_3_5 = tally.longest3 >= min_run && tally.longest5 >= min_run;
   }
   merge_junction_links(mesh, graph, options);
+  mark_spurious_features(mesh, graph, options);
   return graph;
+}
+
+std::size_t mark_spurious_features(const TetMesh& mesh, SingularityGraph& graph, const SingularityOptions& options) {
+  std::size_t count = 0;
+  for (SingularLine& line : graph.lines) {
+    double edges = 0;
+    for (TetId t : line.tets)
+      for (const auto& lv : kLocalEdgeVertices) edges += norm(mesh.point(mesh.tet_vertex(t, lv[0])) - mesh.point(mesh.tet_vertex(t, lv[1])));
+    line.edge_length = line.tets.empty() ? 0 : edges / (6.0 * static_cast<double>(line.tets.size()));
+    const bool loop = line.ends[0].kind == LineEnd::Kind::loop;
+    const double limit = loop ? options.spurious_loop_edges : options.spurious_line_edges;
+    line.spurious = limit > 0 && line.length < limit * line.edge_length;
+    count += line.spurious;
+  }
+  if (options.spurious_line_edges > 0)
+    for (SingularPoint& point : graph.points)
+      point.spurious = std::all_of(point.lines.begin(), point.lines.end(), [&](std::uint32_t l) { return graph.lines[l].spurious; });
+  return count;
+}
+
+std::size_t SingularityGraph::spurious_lines() const {
+  return static_cast<std::size_t>(std::count_if(lines.begin(), lines.end(), [](const SingularLine& l) { return l.spurious; }));
+}
+std::size_t SingularityGraph::spurious_points() const {
+  return static_cast<std::size_t>(std::count_if(points.begin(), points.end(), [](const SingularPoint& p) { return p.spurious; }));
+}
+bool SingularityGraph::spurious_tet(TetId t) const {
+  const std::uint32_t l = t.index() < tet_line.size() ? tet_line[t.index()] : kNone;
+  if (l != kNone && l < lines.size()) return lines[l].spurious;
+  const std::uint32_t p = t.index() < tet_point.size() ? tet_point[t.index()] : kNone;
+  return p != kNone && p < points.size() && points[p].spurious;
 }
 
 std::size_t merge_junction_links(const TetMesh& mesh, SingularityGraph& graph, const SingularityOptions& options) {

@@ -58,6 +58,13 @@ struct SingularityOptions {
   // tets and the two points become one point. 0 disables.
   int junction_link_tets = 2;
   double junction_link_edges = 2.0;
+  // Spurious features (docs/design.md, "Spurious singular features"): what a field smoothed on a tet
+  // mesh leaves that no hex mesh of the part has. A line (not a loop) shorter than
+  // spurious_line_edges mean edge lengths of its tets, and a loop shorter than spurious_loop_edges,
+  // is flagged `spurious`; so is a point all of whose lines are (or one with no line). They stay in
+  // the graph and the report; sheets cross them and the dual zones do not count them. 0 disables each.
+  double spurious_line_edges = 3.0;
+  double spurious_loop_edges = 6.0;
 };
 
 enum class TetSingularity : std::uint8_t {
@@ -92,6 +99,8 @@ struct SingularLine {
   Vec3 direction{};              // unit, mean of the holonomy axes along the chain (oriented ends[0] -> ends[1])
   double length = 0;             // polyline ends[0].position -> tet centroids -> ends[1].position
   std::array<LineEnd, 2> ends{};
+  double edge_length = 0;        // mean edge length of its tets (the scale of `spurious`)
+  bool spurious = false;         // too short to be a line of the part (SingularityOptions::spurious_*)
 };
 
 struct SingularPoint {
@@ -99,6 +108,7 @@ struct SingularPoint {
   bool boundary = false;    // one of its tets has a boundary face
   Vec3 position{};          // mean of its tet centroids
   std::vector<std::uint32_t> lines;  // one entry per line end at this point
+  bool spurious = false;    // all its lines are spurious (or it has none)
 };
 
 struct SingularityGraph {
@@ -113,6 +123,10 @@ struct SingularityGraph {
   std::size_t interior_points() const;
   std::size_t boundary_points() const;
   std::size_t mixed_lines() const;
+  std::size_t spurious_lines() const;
+  std::size_t spurious_points() const;
+  // A tet of a spurious line or point: sheets cross it as a regular tet's neighbour would (normal carried).
+  bool spurious_tet(TetId t) const;
 };
 
 // Holonomy of one face, traversed in the outward order of local face `local_face` of `tet`.
@@ -143,5 +157,9 @@ SingularityGraph detect_singularities(const TetMesh& mesh, const FrameField& fie
 // and points are renumbered keeping their order (points by their lowest tet); ends and incidences
 // follow. Returns the number of links merged. Cost: O(#T + lines + points).
 std::size_t merge_junction_links(const TetMesh& mesh, SingularityGraph& graph, const SingularityOptions& options = {});
+
+// The last step of detect_singularities: sets edge_length and spurious on lines and points (see
+// SingularityOptions::spurious_line_edges). Returns the number of spurious lines. Cost: O(line tets).
+std::size_t mark_spurious_features(const TetMesh& mesh, SingularityGraph& graph, const SingularityOptions& options = {});
 
 }  // namespace dualblock

@@ -13,6 +13,7 @@
 #include "dualblock/frame/frame_math.h"
 #include "dualblock/frame/generate_frame_field.h"
 #include "dualblock/io/load_model.h"
+#include "dualblock/sheets/dual_sheet.h"
 #include "support/fixtures.h"
 
 namespace dualblock {
@@ -233,6 +234,8 @@ TEST(SingularityGraph, RectangleLoopIsA35Line) {
   EXPECT_EQ(line.ends[1].kind, LineEnd::Kind::loop);
   EXPECT_TRUE(line.mixed_3_5);
   EXPECT_EQ(g.mixed_lines(), 1u);
+  EXPECT_FALSE(line.spurious);  // 20 cells round: a loop of the field, not of the mesh
+  EXPECT_EQ(g.spurious_lines(), 0u);
   // Perimeter of the rectangle, about.
   const double perimeter = 2 * ((x2 - x1) + (z2 - z1));
   EXPECT_GT(line.length, 0.9 * perimeter);
@@ -597,6 +600,59 @@ struct LinkedPoints {
     graph.points[pb].lines = {0};
   }
 };
+
+// The field of a closed line round two cells of the grid (the rectangle loop's construction): a loop
+// of a few tets, which no hex mesh has. It is flagged spurious (shorter than spurious_loop_edges of its
+// tets' edges), kept in the graph, and sheets cross it; with the option off it is a line like any other.
+FrameField tiny_loop_field(const TetMesh& mesh, int n) {
+  const double y0 = (6 + kDy) / n;
+  const double x1 = (5 + kDx) / n, x2 = x1 + 2.0 / n, z1 = (5 + 0.2360679774997898) / n, z2 = z1 + 2.0 / n;
+  const std::array<Vec3, 4> corners = {{{x1, y0, z1}, {x2, y0, z1}, {x2, y0, z2}, {x1, y0, z2}}};
+  return make_field(mesh.points(), [&](const Vec3& p) {
+    const Vec3 a = corners[0] - p, b = corners[1] - p, c = corners[2] - p, d = corners[3] - p;
+    return rot_z((triangle_solid_angle(a, b, c) + triangle_solid_angle(a, c, d)) / 8);
+  });
+}
+
+TEST(SingularityGraph, TinyLoopIsSpuriousButKept) {
+  const int n = 12;
+  const TetMesh mesh = fixtures::make_mesh(fixtures::grid_cube(n));
+  const FrameField field = tiny_loop_field(mesh, n);
+  const SingularityGraph g = detect_singularities(mesh, field);
+  ASSERT_EQ(g.lines.size(), 1u);
+  const SingularLine& line = g.lines[0];
+  EXPECT_EQ(line.ends[0].kind, LineEnd::Kind::loop);
+  EXPECT_TRUE(line.spurious);
+  EXPECT_GT(line.edge_length, 1.0 / n);  // a grid tet's mean edge: (3 + 2 sqrt 2 + sqrt 3) / 6 cells
+  EXPECT_LT(line.edge_length, 1.5 / n);
+  EXPECT_LT(line.length, 6 * line.edge_length);
+  EXPECT_EQ(g.spurious_lines(), 1u);
+  for (TetId t : line.tets) EXPECT_TRUE(g.spurious_tet(t));
+  SingularityOptions off;
+  off.spurious_loop_edges = 0;
+  const SingularityGraph kept = detect_singularities(mesh, field, off);
+  ASSERT_EQ(kept.lines.size(), 1u);
+  EXPECT_FALSE(kept.lines[0].spurious);
+  EXPECT_EQ(kept.lines[0].tets, line.tets);
+
+  // A sheet normal to x through the loop's middle meets its two sides along x (whose holonomy axis is
+  // z, 90 degrees from the normal): stopped there when the loop is a line, crossing it when spurious
+  // (this field still turns by 90 degrees across the loop's disk, so that sheet then meets itself
+  // there and stops for that reason: a layer_limit stop, no line stop).
+  const TetLocator locator(mesh);
+  const Vec3 at{(6 + kDx) / n, 0.2, 0.2};
+  auto crossed = trace_sheet(mesh, field, g, locator, at, {1, 0, 0});
+  auto stopped = trace_sheet(mesh, field, kept, locator, at, {1, 0, 0});
+  ASSERT_TRUE(crossed.ok() && stopped.ok());
+  for (const SheetStop& stop : crossed->stops) EXPECT_NE(stop.reason, SheetStop::Reason::singular_line) << stop.message;
+  std::size_t loop_tets_crossed = 0;
+  const auto tets = crossed->tets();
+  for (TetId t : line.tets) loop_tets_crossed += std::binary_search(tets.begin(), tets.end(), t);
+  EXPECT_GT(loop_tets_crossed, 0u);
+  EXPECT_EQ(stopped->status, SheetStatus::stopped);
+  ASSERT_FALSE(stopped->stops.empty());
+  EXPECT_EQ(stopped->stops[0].reason, SheetStop::Reason::singular_line);
+}
 
 // Two singular points a tet apart joined by a one-tet line are one junction: one point holding the
 // three tets, the link gone, the other line now ending at the merged point.
