@@ -214,7 +214,10 @@ nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets) {
                     {"stops", stops},
                     {"self_intersections", s.sheet->self_intersections},
                     {"time_ms", 1000 * s.sheet->seconds}});
-    if (s.sheet->kind == SheetKind::boundary) list.back()["offset"] = s.sheet->boundary_offset;
+    if (s.sheet->kind == SheetKind::boundary) {
+      list.back()["offset"] = s.sheet->boundary_offset;
+      list.back()["offset_rule"] = s.sheet->boundary_offset_rule;
+    }
     // Where the sheet went: a sheet picked in one region may follow the field far from it.
     const Vec3& a = s.sheet->start_point;
     const Vec3& n = s.sheet->start_normal;
@@ -228,6 +231,21 @@ nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets) {
                             {"angle_deg", s.sheet->start_angle_deg},
                             {"next_angle_deg", s.sheet->start_next_angle_deg}};
     list.back()["warnings"] = s.sheet->warnings;
+    // The frame at the pick: each axis with its angles to x, y and z and the world axis it is nearest.
+    if (norm(s.sheet->start_axes[0]) > 0) {
+      json axes = json::array();
+      for (const Vec3& a : s.sheet->start_axes) {
+        int nearest = 0;
+        for (int k = 1; k < 3; ++k)
+          if (std::abs(a[k]) > std::abs(a[nearest])) nearest = k;
+        json angles = json::array();
+        for (int k = 0; k < 3; ++k) angles.push_back(std::acos(std::clamp(std::abs(a[k]), 0.0, 1.0)) * 180.0 / 3.14159265358979323846);
+        axes.push_back({{"axis", {a[0], a[1], a[2]}},
+                        {"angles_deg", angles},
+                        {"nearest", std::string(a[nearest] < 0 ? "-" : "+") + "xyz"[nearest]}});
+      }
+      list.back()["start"]["axes"] = axes;
+    }
     if (const auto& snap = s.sheet->snap) {
       const Vec3& p = snap->picked;
       list.back()["snap"] = {{"radius", snap->radius},

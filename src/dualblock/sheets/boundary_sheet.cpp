@@ -272,21 +272,42 @@ Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryMode
   layer.distance = sheet_detail::distance_to_closure(mesh, layer, 4 * layer.offset);
   sheet_detail::exact_distance_in_band(mesh, geometry, layer, layer.distance);
   if (!choice.offset) adjust_offset_to_lines(mesh, singularities, normal, h, options, layer);
-  // The face's tet, or (when all its vertices lie on the layer's surfaces, e.g. in a corner) the first
-  // regular tet near it that the sheet crosses.
-  const TetId first = sheet_detail::first_crossed_tet(mesh, layer, singularities, start);
-  if (!first.valid())
-    return input_error(fmt::format("boundary face {}: no tet of its layer has vertices off the surface", face.value));
-  sheet_detail::StartSpec spec;
-  spec.tet = first;
-  spec.point = mesh.tet_centroid(first);
-  spec.at_centre = true;
-  spec.direction = normal;
-  spec.kind = SheetKind::boundary;
-  spec.layer = &layer;
-  DualSheet sheet = sheet_detail::run_trace(mesh, field, singularities, options, spec);
-  sheet_detail::orient_by_level_set(mesh, layer, sheet);
-  sheet.boundary_offset = layer.offset;
+  const auto trace_at = [&](double offset) -> Expected<DualSheet> {
+    layer.offset = offset;
+    // The face's tet, or (when all its vertices lie on the layer's surfaces, e.g. in a corner) the first
+    // regular tet near it that the sheet crosses.
+    const TetId first = sheet_detail::first_crossed_tet(mesh, layer, singularities, start);
+    if (!first.valid())
+      return input_error(fmt::format("boundary face {}: no tet of its layer has vertices off the surface", face.value));
+    sheet_detail::StartSpec spec;
+    spec.tet = first;
+    spec.point = mesh.tet_centroid(first);
+    spec.at_centre = true;
+    spec.direction = normal;
+    spec.kind = SheetKind::boundary;
+    spec.layer = &layer;
+    DualSheet sheet = sheet_detail::run_trace(mesh, field, singularities, options, spec);
+    sheet_detail::orient_by_level_set(mesh, layer, sheet);
+    sheet.boundary_offset = offset;
+    sheet.boundary_offset_rule = offset;
+    return sheet;
+  };
+  const double rule = layer.offset;
+  Expected<DualSheet> sheet = trace_at(rule);
+  if (choice.offset || !sheet || sheet->status == SheetStatus::closed) return sheet;
+  // The rule's offset stops (it passed beyond a line that then leaves the surface, or under one that
+  // dips towards it): the first of a few offsets up to 3 edge lengths that closes; none closing, the
+  // rule's sheet stays (its stops say where). A boundary sheet does not go past a line farther than
+  // that from its surface to close.
+  for (double edges : options.boundary_offset_tries) {
+    const double offset = edges * h;
+    if (std::abs(offset - rule) < 0.05 * h || offset > 4 * options.boundary_offset_edges * h) continue;
+    Expected<DualSheet> trial = trace_at(offset);
+    if (!trial || trial->status != SheetStatus::closed) continue;
+    trial->boundary_offset_rule = rule;
+    return trial;
+  }
+  return sheet;
   return sheet;
 }
 

@@ -25,6 +25,10 @@ struct SheetOptions {
   double boundary_offset_edges = 1.5;
   double boundary_offset_min_edges = 0.5;
   double boundary_line_clearance = 0.9;
+  // When the automatic offset's sheet stops, these offsets (in edge lengths, in this order) are tried:
+  // the first that closes is taken (none closing, the automatic one stays). At most 3 edge lengths: a
+  // boundary sheet does not pass beyond lines farther from its surface to close.
+  std::vector<double> boundary_offset_tries = {1.5, 1.0, 2.0, 0.75, 2.5, 0.5, 3.0};
   // lambda_t (topological filter). A front of wave i+1 reaching a tet whose vertex sides were set by
   // waves <= i+1-lambda_t with a normal more than self_intersection_angle_deg away is crossing
   // another part of its own sheet: it goes on as a new layer there (a self-intersection; the tets
@@ -132,6 +136,9 @@ struct DualSheet {
   Vec3 start_direction{};              // the requested direction (unit): `dir`, the surface or plane normal
   double start_angle_deg = 0;          // between start_direction and the axis taken (0 for plane sheets)
   double start_next_angle_deg = 90;    // between start_direction and the next closest frame axis
+  // Field sheets: the frame's three axes at the pick (unit, each signed towards start_direction), the
+  // closest to start_direction first; zero for level-set sheets, which follow no frame.
+  std::array<Vec3, 3> start_axes{};
   std::vector<std::string> warnings;   // advice that leaves the sheet as traced (a direction between two axes)
   std::size_t waves = 0;               // breadth-first waves run
   std::size_t layers = 1;              // parts of the sheet (1 + sheet self-crossings)
@@ -140,6 +147,7 @@ struct DualSheet {
   std::size_t face_traces = 0;         // Runge-Kutta face traces (Algorithm 2) run
   std::size_t trace_steps = 0;         // their Runge-Kutta steps
   double boundary_offset = 0;          // boundary sheets: the level set's distance to the surfaces
+  double boundary_offset_rule = 0;     // the automatic offset's first choice (differs when that one stopped)
   std::optional<SheetSnap> snap;       // field sheets traced with `snap`
   std::size_t trace_fallbacks = 0;     // traces that failed (sheet tangent to the face, path turning back):
                                        // the cut then follows the local plane of the cut it started from

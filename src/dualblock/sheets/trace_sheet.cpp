@@ -181,6 +181,7 @@ class Engine {
     }
     std::sort(axes.begin(), axes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     start_angle_ = axes[0].first, start_next_angle_ = axes[1].first;
+    for (int k = 0; k < 3; ++k) start_axes_[k] = axes[k].second;
     if (kind == SheetKind::field && axes[1].first - axes[0].first < opt_.ambiguous_axis_deg)
       warnings_.push_back(fmt::format(
           "the direction {} lies between two frame axes at the pick: {:.1f} deg from the axis taken {} and {:.1f} "
@@ -306,6 +307,7 @@ class Engine {
   bool fixed_normal_ = false;  // plane sheets: every cut and piece carries the plane's normal
   Vec3 start_direction_{};
   double start_angle_ = 0, start_next_angle_ = 90;
+  std::array<Vec3, 3> start_axes_{};  // the frame's axes at the pick, closest to the direction first
   std::vector<std::string> warnings_;
 };
 
@@ -750,6 +752,7 @@ DualSheet Engine::output(const StartSpec& start) {
   sheet.start_direction = start_direction_;
   sheet.start_angle_deg = start_angle_;
   sheet.start_next_angle_deg = start_next_angle_;
+  sheet.start_axes = start_axes_;
   sheet.warnings = std::move(warnings_);
   sheet.waves = waves_;
   sheet.layers = num_layers_;

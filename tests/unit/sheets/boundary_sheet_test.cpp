@@ -296,5 +296,59 @@ TEST(BoundarySheet, BadChoiceIsAnError) {
   EXPECT_NE(negative.error().message.find("offset"), std::string::npos);
 }
 
+// When the automatic offset's sheet stops, offsets up to 3 edge lengths are tried and the first that
+// closes is taken. Two lines along x over the bottom face (n 16, cell c): one in the cells z [2c, 3c],
+// one in z [5c, 6c], beyond the rule's reach (3 edge lengths). With boundary_offset_min_edges 2 the rule
+// passes beyond the first (to its far vertices + 2 edges, 5.3c) and so runs into the second; 1.5 edges
+// (1.7c) passes under both and closes.
+TEST(BoundarySheet, AStoppedAutomaticOffsetTriesOthersThatClose) {
+  const int n = 16;
+  const double c = 1.0 / n;
+  const TetMesh mesh = make_mesh(grid_cube(n));
+  const GeometryModel geometry = cube_geometry(mesh);
+  const FrameField field = constant_field(mesh, Quat::Identity());
+  SingularityGraph sing = empty_graph(mesh);
+  const auto in_cells = [&](TetId t, double y0, double z0) {
+    for (VertexId v : mesh.tet_vertices(t)) {
+      const Vec3& p = mesh.point(v);
+      if (p[1] < y0 - 1e-9 || p[1] > y0 + c + 1e-9 || p[2] < z0 - 1e-9 || p[2] > z0 + c + 1e-9) return false;
+    }
+    return true;
+  };
+  for (std::uint32_t line = 0; line < 2; ++line) {
+    SingularLine l;
+    l.direction = {1, 0, 0};
+    l.valence = 3;
+    for (std::uint32_t t = 0; t < mesh.num_tets(); ++t)
+      if (in_cells(TetId(t), 7 * c, (line == 0 ? 2 : 5) * c)) {
+        sing.tet_class[t] = TetSingularity::line;
+        sing.tet_line[t] = line;
+        l.tets.push_back(TetId(t));
+      }
+    ASSERT_FALSE(l.tets.empty());
+    sing.lines.push_back(l);
+  }
+  const BoundaryFaceId face = face_with_normal(mesh, {0, 0, -1}, 20);
+  ASSERT_TRUE(face.valid());
+  const double h = expected_offset(mesh, face) / 1.5;
+  SheetOptions options;
+  options.boundary_offset_min_edges = 2.0;
+  auto r = trace_boundary_sheet(mesh, geometry, field, sing, face, options);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_NEAR(r->boundary_offset_rule, 3 * c + 2 * h, 1e-9);  // beyond the first line's far vertices
+  EXPECT_EQ(r->status, SheetStatus::closed);
+  EXPECT_NEAR(r->boundary_offset, 1.5 * h, 1e-9);  // the first offset tried
+  for (const EdgeCut& cut : r->cuts) EXPECT_NEAR(cut.point[2], 1.5 * h, 1e-9);
+  // Without the tries: the rule's sheet, stopped on the second line.
+  options.boundary_offset_tries.clear();
+  auto stopped = trace_boundary_sheet(mesh, geometry, field, sing, face, options);
+  ASSERT_TRUE(stopped.ok());
+  EXPECT_EQ(stopped->status, SheetStatus::stopped);
+  EXPECT_NEAR(stopped->boundary_offset, 3 * c + 2 * h, 1e-9);
+  ASSERT_FALSE(stopped->stops.empty());
+  EXPECT_EQ(stopped->stops[0].reason, SheetStop::Reason::singular_line);
+  EXPECT_EQ(stopped->stops[0].singular_entity, 1u);
+}
+
 }  // namespace
 }  // namespace dualblock
