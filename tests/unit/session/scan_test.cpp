@@ -127,6 +127,39 @@ TEST_F(Scan, SnapTakesTheNearestClosingOffset) {
   ASSERT_TRUE(run({{"cmd", "undo"}}).ok());
 }
 
+// The report of a pick names the frame's three axes there with their angles to x, y and z; the frame
+// report names the tau used and the spurious features (none on the cylinder: four long lines).
+TEST_F(Scan, APickReportsTheFrameAxesAndTheFieldItsTau) {
+  ASSERT_TRUE(run({{"cmd", "sheet"}, {"at", kPick}, {"dir", {0, 0, 1}}}).ok());
+  const json r = session_->report();
+  const json& axes = r.at("sheets").back().at("start").at("axes");
+  ASSERT_EQ(axes.size(), 3u);
+  const json& taken = r.at("sheets").back().at("start").at("axis");
+  for (int k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(axes[0].at("axis")[k].get<double>(), taken[k].get<double>());
+  EXPECT_EQ(axes[0].at("nearest"), "+z");  // the axis along the cylinder's, signed towards dir
+  for (const json& a : axes) {
+    const auto v = a.at("axis").get<std::vector<double>>();
+    EXPECT_NEAR(std::hypot(v[0], v[1], v[2]), 1.0, 1e-9);
+    const auto angles = a.at("angles_deg").get<std::vector<double>>();
+    ASSERT_EQ(angles.size(), 3u);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(std::cos(angles[k] * 3.14159265358979323846 / 180), std::abs(v[k]), 1e-9);
+    const std::string nearest = a.at("nearest");
+    const int k = nearest[1] - 'x';
+    EXPECT_EQ(nearest[0] == '-', v[k] < 0);
+    for (int j = 0; j < 3; ++j) EXPECT_LE(angles[k], angles[j]);
+  }
+  // The other two axes lie across the cylinder's (within a few degrees of horizontal).
+  for (int i : {1, 2}) EXPECT_GT(axes[i].at("angles_deg")[2].get<double>(), 85.0);
+  ASSERT_TRUE(run({{"cmd", "undo"}}).ok());
+  EXPECT_DOUBLE_EQ(r.at("frame").at("tau").get<double>(), 1.0);
+  EXPECT_EQ(r.at("singularity").at("lines_spurious"), 0);
+  EXPECT_EQ(r.at("singularity").at("points_spurious"), 0);
+  for (const json& line : r.at("singularity").at("line_list")) {
+    EXPECT_EQ(line.at("spurious"), false);
+    EXPECT_GT(line.at("length").get<double>(), 3 * line.at("edge_length").get<double>());
+  }
+}
+
 TEST_F(Scan, BadScansNameWhatIsWrong) {
   const Status many = run({{"cmd", "scan"}, {"at", kPick}, {"dir", {1, 1, 0}}, {"range", 9}, {"step", 0.01}});
   ASSERT_FALSE(many.ok());
