@@ -462,7 +462,8 @@ async function pickAt(point, hit = {}) {
     const surface = hit.kind === 'boundary' && hit.face !== undefined ? model?.surfaceOf?.[hit.face] : undefined;
     const lines = [`tet ${p.tet}${p.singular ? ' (singular: pick elsewhere)' : ''}${hit.face !== undefined ? `, ${hit.kind} triangle ${hit.face}` : ''}` +
                    `${surface !== undefined ? `, surface ${surface}` : ''}`,
-                   `at (${p.at.map((x) => x.toFixed(3)).join(', ')})`, 'choose an axis: click an arrow or press 1, 2, 3; B: boundary sheet'];
+                   `at (${p.at.map((x) => x.toFixed(3)).join(', ')})`, `axes: ${axisLabels(p.axes)}`,
+                   'choose an axis: click an arrow or press 1, 2, 3; B: boundary sheet; S: scan the axis'];
     $('pick-info').textContent = lines.join('\n');
     $('pick-info').className = 'info' + (p.singular ? ' bad' : '');
     const f = await postBuffer('/api/frames', { at: p.at, radius: 3.5 * p.edge_length, max: 400 });
@@ -470,6 +471,44 @@ async function pickAt(point, hit = {}) {
     updateButtons();
     return p;
   } catch (e) { showMessage(e.message); return null; }
+}
+
+// "1 ~ +x (2.1 deg), ...": each arrow's nearest world axis, as the report's start.axes names it.
+function axisLabels(axes) {
+  return (axes ?? []).map((a, k) => {
+    let j = 0;
+    for (let i = 1; i < 3; ++i) if (Math.abs(a[i]) > Math.abs(a[j])) j = i;
+    const deg = (Math.acos(Math.min(1, Math.abs(a[j]) / Math.hypot(...a))) * 180) / Math.PI;
+    return `${k + 1} ~ ${a[j] < 0 ? '-' : '+'}${'xyz'[j]} (${deg.toFixed(1)}°)`;
+  }).join(', ');
+}
+
+// scan: the pick traced at offsets along the chosen axis; a tick per offset (green closed, red stopped).
+async function scanAxis() {
+  if (!pick?.axes) { showMessage('pick a point on the part first'); return; }
+  const k = app.chosenAxis ?? 0;
+  const h = pick.edge_length;
+  const r = await command('/api/scan', { at: pick.at, dir: pick.axes[k], range: 8 * h, step: h / 2 }, 'scan');
+  if (!r) return;
+  const scan = (await getJson('/api/report')).scans?.at(-1);
+  if (!scan) return;
+  const positions = [], colours = [];
+  const palette = { closed: new THREE.Color(0x22aa22), stopped: new THREE.Color(0xdd3333), none: new THREE.Color(0x888888) };
+  for (const e of scan.offsets) {
+    positions.push(...e.at);
+    const c = palette[e.status] ?? palette.none;
+    colours.push(c.r, c.g, c.b);
+  }
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.Float32BufferAttribute(positions, 3));
+  g.setAttribute('color', new THREE.Float32BufferAttribute(colours, 3));
+  const ticks = new THREE.Points(g, new THREE.PointsMaterial({ size: 7, sizeAttenuation: false, vertexColors: true, depthTest: false, transparent: true }));
+  ticks.renderOrder = 11;
+  pickGroup.add(ticks);
+  requestRender();
+  $('pick-info').textContent += `\nscan of axis ${k + 1}: ${scan.closed} of ${scan.offsets.length} offsets close` +
+    (scan.nearest_closed === null ? '' : `, the nearest at ${scan.nearest_closed.toFixed(3)}`) +
+    ` [${scan.offsets.map((e) => (e.status === 'closed' ? '+' : e.status === 'stopped' ? 'x' : '.')).join('')}]`;
 }
 
 function drawPick() {
@@ -869,6 +908,7 @@ $('clip-axis').addEventListener('change', updateClip);
 $('clip-offset').addEventListener('input', updateClip);
 $('clip-flip').addEventListener('click', () => { clipFlip = !clipFlip; updateClip(); });
 for (const b of document.querySelectorAll('button.axis')) b.addEventListener('click', () => chooseAxis(Number(b.dataset.axis)));
+$('scan').addEventListener('click', scanAxis);
 $('boundary-sheet').addEventListener('click', chooseBoundary);
 $('plane-sheet').addEventListener('click', choosePlane);
 $('accept').addEventListener('click', accept);
@@ -903,6 +943,7 @@ window.addEventListener('keydown', (e) => {
   if (mod && e.key === 'y') { e.preventDefault(); if (state?.can_redo) command('/api/redo', {}, 'redo'); return; }
   if (mod) return;
   if (['1', '2', '3'].includes(e.key)) { e.preventDefault(); chooseAxis(Number(e.key) - 1); }
+  else if (e.key === 's' || e.key === 'S') { e.preventDefault(); scanAxis(); }
   else if (e.key === 'b' || e.key === 'B') chooseBoundary();
   else if (e.key === 'p' || e.key === 'P') choosePlane();
   else if (e.key === 'Enter') { e.preventDefault(); accept(); }  // not also a click on the focused button
