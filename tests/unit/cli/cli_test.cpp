@@ -62,6 +62,24 @@ TEST(Cli, InfoPrintsTheReport) {
   EXPECT_EQ(report.at("classification").at("on_vertex"), 8);
 }
 
+// scan: a pick at the cube's centre traced at 7 offsets along its axis; the cube's field has no
+// singular line, so every one closes.
+TEST(Cli, ScanPrintsAStripOfOffsets) {
+  const std::string cube = dualblock::testing::shared_model("hexme/s01o_cube.geo").string();
+  const CliRun text = run_cli("scan " + cube + " --tets 3000 --at -0.2555,0.557,0.9846 --dir 1,0,0 --range 0.3 --step 0.1");
+  ASSERT_EQ(text.code, 0) << text.output;
+  EXPECT_TRUE(contains(text.output, "step 0.1: 7 of 7 offsets close")) << text.output;
+  EXPECT_TRUE(contains(text.output, "-0.3 [+++++++] 0.3")) << text.output;
+  const CliRun json = run_cli("scan " + cube + " --tets 3000 --at -0.2555,0.557,0.9846 --dir 1,0,0 --range 0.3 --step 0.1 --json");
+  ASSERT_EQ(json.code, 0) << json.output;
+  const auto scan = nlohmann::json::parse(json.output).at("scans").at(0);
+  ASSERT_EQ(scan.at("offsets").size(), 7u);
+  EXPECT_EQ(scan.at("closed"), 7);
+  EXPECT_DOUBLE_EQ(scan.at("nearest_closed").get<double>(), 0.0);
+  EXPECT_EQ(run_cli("scan " + cube + " --at 0,0,0 --dir 1,0,0").code, 2);  // no --range
+  EXPECT_EQ(run_cli("scan " + cube + " --at 0,0 --dir 1,0,0 --range 1").code, 2);
+}
+
 TEST(Cli, InfoListsTheGeometricEntities) {
   dualblock::testing::TempDir dir;
   dir.write("cube.geo", "SetFactory(\"OpenCASCADE\");\nBox(1) = {0,0,0,2,1,1};\n");
