@@ -409,17 +409,22 @@ std::string format_model_report(const nlohmann::json& r) {
   if (r.contains("frame")) {
     const auto& f = r.at("frame");
     const auto& s = r.at("singularity");
-    out += fmt::format("frame field     {}: {} iterations, energy per edge {:.3e}, boundary alignment max {:.3g} deg, mean {:.3g} deg, {:.2f} s\n",
-                       f.at("source").get<std::string>(), f.at("iterations").get<int>(), f.at("energy_per_edge").get<double>(),
+    out += fmt::format("frame field     {}{}: {} iterations, energy per edge {:.3e}, boundary alignment max {:.3g} deg, mean {:.3g} deg, {:.2f} s\n",
+                       f.at("source").get<std::string>(),
+                       f.value("tau", nlohmann::json()).is_number() ? fmt::format(" (tau {:g})", f.at("tau").get<double>()) : "",
+                       f.at("iterations").get<int>(), f.at("energy_per_edge").get<double>(),
                        f.at("alignment_deg_max").get<double>(), f.at("alignment_deg_mean").get<double>(),
                        r.at("timings_s").at("frame").get<double>());
-    out += fmt::format("singularities   {} singular tets, {} lines ({} of them 3-5), {} interior points, {} boundary points\n",
+    out += fmt::format("singularities   {} singular tets, {} lines ({} of them 3-5, {} spurious), {} interior points, {} "
+                       "boundary points ({} spurious)\n",
                        s.at("singular_tets").get<std::size_t>(), s.at("lines").get<std::size_t>(),
-                       s.at("lines_3_5").get<std::size_t>(), s.at("points_interior").get<std::size_t>(),
-                       s.at("points_boundary").get<std::size_t>());
+                       s.at("lines_3_5").get<std::size_t>(), s.value("lines_spurious", std::size_t(0)),
+                       s.at("points_interior").get<std::size_t>(), s.at("points_boundary").get<std::size_t>(),
+                       s.value("points_spurious", std::size_t(0)));
     for (const auto& line : s.at("line_list"))
-      out += fmt::format("  line          valence {}{}, {} tets, length {:.4g}, ends {} / {}\n", line.at("valence").get<int>(),
-                         line.at("mixed_3_5").get<bool>() ? " (3-5)" : "", line.at("tets").get<std::size_t>(),
+      out += fmt::format("  line          valence {}{}{}, {} tets, length {:.4g}, ends {} / {}\n", line.at("valence").get<int>(),
+                         line.at("mixed_3_5").get<bool>() ? " (3-5)" : "", line.value("spurious", false) ? " (spurious)" : "",
+                         line.at("tets").get<std::size_t>(),
                          line.at("length").get<double>(), line.at("ends")[0].at("kind").get<std::string>(),
                          line.at("ends")[1].at("kind").get<std::string>());
   }
