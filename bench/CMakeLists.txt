@@ -37,3 +37,7 @@ target_compile_definitions(bench_blocks PRIVATE DUALBLOCK_SOURCE_DIR="${PROJECT_
 add_executable(bench_singularities singularity_bench.cpp)
 target_link_libraries(bench_singularities PRIVATE dualblock_core)
 target_compile_definitions(bench_singularities PRIVATE DUALBLOCK_SHARED_DIR="${DUALBLOCK_SHARED_DIR}")
+
+# report.html's hex mesh picture at 100k hexes (issue 22: <= 1 s).
+add_executable(bench_report report_bench.cpp)
+target_link_libraries(bench_report PRIVATE dualblock_core)
