@@ -92,7 +92,7 @@ std::vector<double> hex_jacobians_of(const HexStage& hex) {
 constexpr std::pair<const char*, const char*> kCommandAliases[] = {
     {"/api/load", "load"},     {"/api/frame", "frame"}, {"/api/remove", "remove_sheet"},
     {"/api/undo", "undo"},     {"/api/redo", "redo"},   {"/api/check", "check"},
-    {"/api/blocks", "blocks"}, {"/api/hex", "hex"},     {"/api/export", "export"}};
+    {"/api/blocks", "blocks"}, {"/api/hex", "hex"},     {"/api/export", "export"}, {"/api/scan", "scan"}};
 
 }  // namespace
 

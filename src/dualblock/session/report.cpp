@@ -158,6 +158,7 @@ nlohmann::json frame_report(const FrameStage& stage) {
                 {"alignment_deg_max", stage.metrics.alignment_deg_max},
                 {"alignment_deg_mean", stage.metrics.alignment_deg_mean},
                 {"iterations", stage.metrics.iterations},
+                {"tau", stage.tau ? nlohmann::json(*stage.tau) : nlohmann::json()},
                 {"max_file_deviation_deg", stage.max_file_deviation_deg}};
   // The sheets a second `frame` traced again from their picks: which now stop.
   json retraced = json::array();
@@ -180,13 +181,17 @@ nlohmann::json frame_report(const FrameStage& stage) {
                      {"tets", line.tets.size()},
                      {"length", line.length},
                      {"direction", {line.direction[0], line.direction[1], line.direction[2]}},
-                     {"ends", ends}});
+                     {"ends", ends},
+                     {"edge_length", line.edge_length},
+                     {"spurious", line.spurious}});
   }
   json points = json::array();
   for (const SingularPoint& p : g.points)
     points.push_back({{"boundary", p.boundary}, {"tets", p.tets.size()}, {"at", {p.position[0], p.position[1], p.position[2]}},
-                      {"lines", p.lines}});
+                      {"lines", p.lines}, {"spurious", p.spurious}});
   r["singularity"] = {{"singular_tets", g.singular_tets()},
+                      {"lines_spurious", g.spurious_lines()},
+                      {"points_spurious", g.spurious_points()},
                       {"lines", g.lines.size()},
                       {"points_interior", g.interior_points()},
                       {"points_boundary", g.boundary_points()},
@@ -210,7 +215,10 @@ nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets) {
                     {"stops", stops},
                     {"self_intersections", s.sheet->self_intersections},
                     {"time_ms", 1000 * s.sheet->seconds}});
-    if (s.sheet->kind == SheetKind::boundary) list.back()["offset"] = s.sheet->boundary_offset;
+    if (s.sheet->kind == SheetKind::boundary) {
+      list.back()["offset"] = s.sheet->boundary_offset;
+      list.back()["offset_rule"] = s.sheet->boundary_offset_rule;
+    }
     // Where the sheet went: a sheet picked in one region may follow the field far from it.
     const Vec3& a = s.sheet->start_point;
     const Vec3& n = s.sheet->start_normal;
@@ -224,12 +232,79 @@ nlohmann::json sheets_report(const std::vector<SessionSheet>& sheets) {
                             {"angle_deg", s.sheet->start_angle_deg},
                             {"next_angle_deg", s.sheet->start_next_angle_deg}};
     list.back()["warnings"] = s.sheet->warnings;
+    // The frame at the pick: each axis with its angles to x, y and z and the world axis it is nearest.
+    if (norm(s.sheet->start_axes[0]) > 0) {
+      json axes = json::array();
+      for (const Vec3& a : s.sheet->start_axes) {
+        int nearest = 0;
+        for (int k = 1; k < 3; ++k)
+          if (std::abs(a[k]) > std::abs(a[nearest])) nearest = k;
+        json angles = json::array();
+        for (int k = 0; k < 3; ++k) angles.push_back(std::acos(std::clamp(std::abs(a[k]), 0.0, 1.0)) * 180.0 / 3.14159265358979323846);
+        axes.push_back({{"axis", {a[0], a[1], a[2]}},
+                        {"angles_deg", angles},
+                        {"nearest", std::string(a[nearest] < 0 ? "-" : "+") + "xyz"[nearest]}});
+      }
+      list.back()["start"]["axes"] = axes;
+    }
+    if (const auto& snap = s.sheet->snap) {
+      const Vec3& p = snap->picked;
+      list.back()["snap"] = {{"radius", snap->radius},
+                             {"step", snap->step},
+                             {"offset", snap->offset ? nlohmann::json(*snap->offset) : nlohmann::json()},
+                             {"picked", {p[0], p[1], p[2]}},
+                             {"tried", snap->tried}};
+    }
     if (!s.sheet->cuts.empty()) {
       Vec3 lo = s.sheet->cuts.front().point, hi = lo;
       for (const EdgeCut& c : s.sheet->cuts)
         for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], c.point[k]), hi[k] = std::max(hi[k], c.point[k]);
       list.back()["bbox"] = {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
     }
+  }
+  return list;
+}
+
+nlohmann::json scans_report(const std::vector<std::shared_ptr<const ScanStage>>& scans) {
+  using nlohmann::json;
+  const auto vec = [](const Vec3& v) { return json::array({v[0], v[1], v[2]}); };
+  json list = json::array();
+  for (const auto& stage : scans) {
+    const SheetScan& scan = stage->scan;
+    json offsets = json::array();
+    std::size_t closed = 0;
+    for (const ScanEntry& e : scan.entries) {
+      json entry = {{"offset", e.offset}, {"at", vec(e.at)}};
+      if (!e.traced) {
+        entry["status"] = "none";
+        entry["error"] = e.error;
+      } else {
+        closed += e.status == SheetStatus::closed;
+        json stops = json::array();
+        for (const SheetStop& stop : e.stops) {
+          json j = {{"reason", to_string(stop.reason)}, {"at", vec(stop.at)}, {"tets", stop.tets}};
+          if (stop.singular_entity != UINT32_MAX)
+            j[stop.reason == SheetStop::Reason::singular_point ? "point" : "line"] = stop.singular_entity;
+          stops.push_back(std::move(j));
+        }
+        entry["status"] = e.status == SheetStatus::closed ? "closed" : "stopped";
+        entry["tets"] = e.tets;
+        entry["stops"] = std::move(stops);
+        entry["bbox"] = e.bbox;
+        entry["axis"] = vec(e.axis);
+      }
+      offsets.push_back(std::move(entry));
+    }
+    const auto nearest = scan.nearest_closed();
+    list.push_back({{"at", vec(scan.point)},
+                    {"dir", vec(scan.direction)},
+                    {"axis", vec(scan.axis)},
+                    {"range", stage->range},
+                    {"step", scan.step},
+                    {"closed", closed},
+                    {"nearest_closed", nearest ? json(*nearest) : json()},
+                    {"offsets", std::move(offsets)},
+                    {"time_ms", 1000 * stage->seconds}});
   }
   return list;
 }
@@ -335,17 +410,22 @@ std::string format_model_report(const nlohmann::json& r) {
   if (r.contains("frame")) {
     const auto& f = r.at("frame");
     const auto& s = r.at("singularity");
-    out += fmt::format("frame field     {}: {} iterations, energy per edge {:.3e}, boundary alignment max {:.3g} deg, mean {:.3g} deg, {:.2f} s\n",
-                       f.at("source").get<std::string>(), f.at("iterations").get<int>(), f.at("energy_per_edge").get<double>(),
+    out += fmt::format("frame field     {}{}: {} iterations, energy per edge {:.3e}, boundary alignment max {:.3g} deg, mean {:.3g} deg, {:.2f} s\n",
+                       f.at("source").get<std::string>(),
+                       f.value("tau", nlohmann::json()).is_number() ? fmt::format(" (tau {:g})", f.at("tau").get<double>()) : "",
+                       f.at("iterations").get<int>(), f.at("energy_per_edge").get<double>(),
                        f.at("alignment_deg_max").get<double>(), f.at("alignment_deg_mean").get<double>(),
                        r.at("timings_s").at("frame").get<double>());
-    out += fmt::format("singularities   {} singular tets, {} lines ({} of them 3-5), {} interior points, {} boundary points\n",
+    out += fmt::format("singularities   {} singular tets, {} lines ({} of them 3-5, {} spurious), {} interior points, {} "
+                       "boundary points ({} spurious)\n",
                        s.at("singular_tets").get<std::size_t>(), s.at("lines").get<std::size_t>(),
-                       s.at("lines_3_5").get<std::size_t>(), s.at("points_interior").get<std::size_t>(),
-                       s.at("points_boundary").get<std::size_t>());
+                       s.at("lines_3_5").get<std::size_t>(), s.value("lines_spurious", std::size_t(0)),
+                       s.at("points_interior").get<std::size_t>(), s.at("points_boundary").get<std::size_t>(),
+                       s.value("points_spurious", std::size_t(0)));
     for (const auto& line : s.at("line_list"))
-      out += fmt::format("  line          valence {}{}, {} tets, length {:.4g}, ends {} / {}\n", line.at("valence").get<int>(),
-                         line.at("mixed_3_5").get<bool>() ? " (3-5)" : "", line.at("tets").get<std::size_t>(),
+      out += fmt::format("  line          valence {}{}{}, {} tets, length {:.4g}, ends {} / {}\n", line.at("valence").get<int>(),
+                         line.at("mixed_3_5").get<bool>() ? " (3-5)" : "", line.value("spurious", false) ? " (spurious)" : "",
+                         line.at("tets").get<std::size_t>(),
                          line.at("length").get<double>(), line.at("ends")[0].at("kind").get<std::string>(),
                          line.at("ends")[1].at("kind").get<std::string>());
   }

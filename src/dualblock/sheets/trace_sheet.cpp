@@ -181,6 +181,7 @@ class Engine {
     }
     std::sort(axes.begin(), axes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     start_angle_ = axes[0].first, start_next_angle_ = axes[1].first;
+    for (int k = 0; k < 3; ++k) start_axes_[k] = axes[k].second;
     if (kind == SheetKind::field && axes[1].first - axes[0].first < opt_.ambiguous_axis_deg)
       warnings_.push_back(fmt::format(
           "the direction {} lies between two frame axes at the pick: {:.1f} deg from the axis taken {} and {:.1f} "
@@ -306,6 +307,7 @@ class Engine {
   bool fixed_normal_ = false;  // plane sheets: every cut and piece carries the plane's normal
   Vec3 start_direction_{};
   double start_angle_ = 0, start_next_angle_ = 90;
+  std::array<Vec3, 3> start_axes_{};  // the frame's axes at the pick, closest to the direction first
   std::vector<std::string> warnings_;
 };
 
@@ -402,7 +404,9 @@ void Engine::process(const Candidate& cand, std::uint32_t wave) {
   }
   const TetSingularity cls = sing_.tet_class[t.index()];
   bool plane_mode = false;
-  if (cls == TetSingularity::point) {
+  if (cls != TetSingularity::regular && sing_.spurious_tet(t)) {
+    plane_mode = true;  // a spurious line or point (too small to be the part's): crossed, the normal carried
+  } else if (cls == TetSingularity::point) {
     const std::uint32_t p = sing_.tet_point[t.index()];
     const Vec3 at = p < sing_.points.size() ? sing_.points[p].position : mesh_.tet_centroid(t);
     add_stop(SheetStop::Reason::singular_point, t, p,
@@ -411,7 +415,7 @@ void Engine::process(const Candidate& cand, std::uint32_t wave) {
                          p == kNone ? -1 : static_cast<long>(p), fmt_point(at), t.value));
     return;
   }
-  if (cls == TetSingularity::line || cls == TetSingularity::line_end) {
+  if (!plane_mode && (cls == TetSingularity::line || cls == TetSingularity::line_end)) {
     const std::uint32_t l = sing_.tet_line[t.index()];
     double c = 0;
     if (l < sing_.lines.size()) c = std::abs(dot(n_in, normalized(sing_.lines[l].direction)));
@@ -748,6 +752,7 @@ DualSheet Engine::output(const StartSpec& start) {
   sheet.start_direction = start_direction_;
   sheet.start_angle_deg = start_angle_;
   sheet.start_next_angle_deg = start_next_angle_;
+  sheet.start_axes = start_axes_;
   sheet.warnings = std::move(warnings_);
   sheet.waves = waves_;
   sheet.layers = num_layers_;
