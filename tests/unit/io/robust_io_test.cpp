@@ -137,8 +137,8 @@ TEST(GeoSafety, RefusesWhatRunsCodeOrReachesOut) {
   EXPECT_TRUE(geo(dir, "Include \"inner.geo\";\n").ok());
   fs::create_symlink("/etc/passwd", dir.path() / "link.geo");
   EXPECT_FALSE(geo(dir, "Include \"link.geo\";\n").ok());
-  // Including itself ends (each file is checked once).
-  EXPECT_TRUE(geo(dir, "Include \"m.geo\";\n").ok());
+  // Including itself is a loop gmsh would follow until it runs out of file handles: refused.
+  EXPECT_FALSE(geo(dir, "Include \"m.geo\";\n").ok());
 }
 
 TEST(GeoSafety, MshMustBeAMesh) {
