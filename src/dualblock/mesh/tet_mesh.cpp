@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "dualblock/mesh/tet_shape.h"
+
 namespace dualblock {
 
 namespace {
@@ -101,7 +103,6 @@ Expected<TetMeshBuildResult> build_tet_mesh(std::vector<Vec3> points, std::vecto
   TetMeshBuildResult result;
   TetMesh& m = result.mesh;
 
-  // Bounding box over all points: the scale for the degeneracy tolerance.
   std::array<double, 6> bbox = {0, 0, 0, 0, 0, 0};
   if (nv > 0) {
     bbox = {points[0][0], points[0][1], points[0][2], points[0][0], points[0][1], points[0][2]};
@@ -111,18 +112,20 @@ Expected<TetMeshBuildResult> build_tet_mesh(std::vector<Vec3> points, std::vecto
         bbox[k + 3] = std::max(bbox[k + 3], p[k]);
       }
   }
-  const double diag = std::sqrt((bbox[3] - bbox[0]) * (bbox[3] - bbox[0]) + (bbox[4] - bbox[1]) * (bbox[4] - bbox[1]) +
-                                (bbox[5] - bbox[2]) * (bbox[5] - bbox[2]));
-  const double volume_tolerance = options.zero_volume_tolerance * diag * diag * diag;
 
-  // 4. Degenerate and negative tets.
+  // 4. Degenerate and negative tets: flat relative to their own edges (tet_shape.h), whatever the
+  // part's size or the mesh size.
   double total_volume = 0;
   for (std::size_t t = 0; t < nt; ++t) {
     auto& v = tets[t];
     const double vol = signed_tet_volume(points[v[0]], points[v[1]], points[v[2]], points[v[3]]);
-    if (std::abs(vol) <= volume_tolerance)
-      return input_error(fmt::format("tet {} has zero volume (vertices {} {} {} {}, volume {})", t, v[0], v[1], v[2],
-                                     v[3], vol));
+    const double shape = tet_shape(points[v[0]], points[v[1]], points[v[2]], points[v[3]]);
+    if (shape <= options.flat_shape) {
+      const Vec3 c = 0.25 * (points[v[0]] + points[v[1]] + points[v[2]] + points[v[3]]);
+      return input_error(fmt::format("tet {} has zero volume relative to its edges (shape {:.3g}, 1 for a regular tet; "
+                                     "volume {:.3g}) at ({:.6g}, {:.6g}, {:.6g}), vertices {} {} {} {}",
+                                     t, shape, vol, c[0], c[1], c[2], v[0], v[1], v[2], v[3]));
+    }
     if (vol < 0) {
       if (!options.fix_orientation)
         return input_error(fmt::format("{} is negatively oriented (volume {})", tet_text(t, v), vol));

@@ -28,8 +28,9 @@ inline constexpr std::array<std::array<int, 2>, 6> kLocalEdgeVertices = {{{0, 1}
 struct TetMeshBuildOptions {
   // Flip negatively oriented tets (swap local vertices 2 and 3) instead of rejecting them.
   bool fix_orientation = true;
-  // A tet whose |volume| <= zero_volume_tolerance * (bounding-box diagonal)^3 is degenerate: an error.
-  double zero_volume_tolerance = 1e-14;
+  // A tet whose shape (tet_shape.h: 6√2·|V|/l_rms³, 1 when regular) is at most this is flat: an
+  // error naming it and where it is. Relative to the tet's own edges, never to the part's size.
+  double flat_shape = 1e-10;
 };
 
 class TetMesh;

@@ -9,6 +9,7 @@
 #include <set>
 #include <string>
 
+#include "dualblock/mesh/tet_shape.h"
 #include "support/fixtures.h"
 
 namespace dualblock {
@@ -384,17 +385,51 @@ TEST(TetMesh, ZeroVolume) {
   const std::string msg = build_error(f);
   EXPECT_NE(msg.find("tet 6 has zero volume"), std::string::npos) << msg;
 
+  EXPECT_NE(msg.find("relative to its edges"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("at (0.5, 0.5, 0)"), std::string::npos) << msg;  // where it is
+
   // Nearly flat but above the relative tolerance: accepted.
   auto g = fixtures::single_tet();
   g.points[3] = {0.3, 0.3, 1e-9};
   EXPECT_TRUE(build_tet_mesh(g.points, g.tets).ok());
-  // The tolerance is relative to the bounding box: the same shape scaled down is still fine.
+  // The tolerance is relative to the tet's edges: the same shape scaled down is still fine.
   for (Vec3& p : g.points) p = 1e-6 * p;
   EXPECT_TRUE(build_tet_mesh(g.points, g.tets).ok());
   TetMeshBuildOptions strict;
-  strict.zero_volume_tolerance = 1e-6;
+  strict.flat_shape = 1e-6;
   const std::string strict_msg = build_error(g, strict);
   EXPECT_NE(strict_msg.find("tet 0 has zero volume"), std::string::npos) << strict_msg;
+}
+
+// A small well-shaped tet of a big part is not flat (an absolute threshold on the part's size
+// rejected a 7e-7 volume tet of a part 300 across), and a flat one of a tiny part is.
+TEST(TetMesh, FlatnessIsRelativeToTheTetNotThePart) {
+  auto f = fixtures::single_tet();
+  for (Vec3& p : f.points) p = 0.01 * p;  // volume ~1.7e-7
+  f.points.push_back({300, 300, 300});    // unreferenced: the bounding box is 300 across
+  auto built = build_tet_mesh(f.points, f.tets);
+  ASSERT_TRUE(built.ok()) << built.error().message;
+  EXPECT_EQ(built->unreferenced_vertices, 1u);
+
+  auto g = fixtures::single_tet();
+  for (Vec3& p : g.points) p = 1e-9 * p;
+  g.points[3] = {0.3e-9, 0.3e-9, 1e-30};  // flat at any scale
+  EXPECT_NE(build_error(g).find("tet 0 has zero volume"), std::string::npos);
+}
+
+TEST(TetShape, RegularIsOneFlatIsZeroAndScaleFree) {
+  const Vec3 a{1, 1, 1}, b{1, -1, -1}, c{-1, 1, -1}, d{-1, -1, 1};
+  EXPECT_NEAR(tet_shape(a, b, c, d), 1.0, 1e-12);
+  EXPECT_NEAR(tet_shape(1e-5 * a, 1e-5 * b, 1e-5 * c, 1e-5 * d), 1.0, 1e-12);
+  EXPECT_EQ(tet_shape(a, a, a, a), 0.0);
+  EXPECT_NEAR(tet_shape({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}), 0.0, 1e-15);
+  const std::vector<Vec3> points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}};
+  const auto s = summarise_tet_shapes(points, {{0, 1, 2, 3}, {0, 1, 2, 4}});
+  EXPECT_EQ(s.flat_count, 1u);
+  ASSERT_EQ(s.flat.size(), 1u);
+  EXPECT_EQ(s.flat[0], 1u);
+  EXPECT_EQ(s.min_shape_tet, 1u);
+  EXPECT_EQ(s.slivers, 1u);
 }
 
 TEST(TetMesh, DuplicateTet) {
