@@ -7,6 +7,11 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <thread>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -15,6 +20,7 @@
 #include "dualblock/io/geo_safety.h"
 #include "dualblock/io/gmsh_session.h"
 #include "dualblock/io/text_scanner.h"
+#include "dualblock/mesh/tet_shape.h"
 
 namespace dualblock {
 
@@ -105,6 +111,7 @@ struct Extracted {
   std::vector<Vec3> points;
   std::vector<std::array<std::uint32_t, 4>> tets;
   std::vector<std::size_t> node_index;  // gmsh node tag -> vertex index (or npos)
+  std::vector<std::size_t> node_tag;    // vertex index -> gmsh node tag
 };
 
 constexpr std::size_t kNoIndex = static_cast<std::size_t>(-1);
@@ -125,6 +132,7 @@ Expected<Extracted> extract_mesh(const std::string& file) {
     if (slot[tag] == kNoIndex) continue;
     const std::size_t i = slot[tag];
     out.node_index[tag] = out.points.size();
+    out.node_tag.push_back(tag);
     out.points.push_back({coords[3 * i], coords[3 * i + 1], coords[3 * i + 2]});
   }
   std::vector<std::size_t> element_tags, node_tags;
@@ -358,9 +366,201 @@ void set_meshing_options(const GmshLoadOptions& options, double size) {
   gmsh::option::setNumber("Mesh.MeshSizeMax", size);
   gmsh::option::setNumber("Mesh.ElementOrder", 1);
   gmsh::option::setNumber("Mesh.RandomSeed", 1);
+  gmsh::option::setNumber("Mesh.Optimize", options.optimise == TetOptimiser::none ? 0 : 1);
+  gmsh::option::setNumber("Mesh.OptimizeThreshold", 0.3);
+}
+
+
+// Where a flat tet lies in the CAD: the entities its nodes are on, by dense id and tag.
+std::string flat_tet_entities(const Extracted& ex, const std::array<std::uint32_t, 4>& tet) {
+  static const char* names[] = {"vertex", "curve", "surface", "volume"};
+  // The entity each node is on: the lowest dimension holding it (an error path: one pass is fine).
+  std::array<std::pair<int, int>, 4> on;
+  on.fill({3, -1});
+  for (int dim = 0; dim < 3; ++dim)
+    for (int tag : entity_tags(dim)) {
+      std::vector<std::size_t> node_tags;
+      std::vector<double> coords, param;
+      gmsh::model::mesh::getNodes(node_tags, coords, param, dim, tag, false, false);
+      for (std::size_t n : node_tags)
+        for (int k = 0; k < 4; ++k)
+          if (on[k].second < 0 && n == ex.node_tag[tet[k]]) on[k] = {dim, tag};
+    }
+  std::vector<std::pair<int, int>> seen;
+  std::string out;
+  for (const auto& [dim, tag] : on) {
+    if (std::find(seen.begin(), seen.end(), std::pair{dim, tag}) != seen.end()) continue;
+    seen.push_back({dim, tag});
+    if (tag < 0) {
+      out += fmt::format("{}the volume", out.empty() ? "" : ", ");
+      continue;
+    }
+    const std::vector<int> tags = entity_tags(dim);
+    const auto it = std::lower_bound(tags.begin(), tags.end(), tag);
+    const std::size_t id = it != tags.end() && *it == tag ? static_cast<std::size_t>(it - tags.begin()) : 0;
+    out += fmt::format("{}{} {} (CAD tag {})", out.empty() ? "" : ", ", names[dim], id, tag);
+  }
+  return out.empty() ? "no CAD entity found" : out;
+}
+
+// The error for flat tets that survived optimisation: where, on which entities, the CAD defects
+// nearest to them, and what to try.
+std::string describe_flat_tets(const Extracted& ex, const TetShapeSummary& shapes, const std::vector<CadDefect>& defects,
+                               double size, bool extra) {
+  const std::size_t worst = shapes.min_shape_tet;
+  const auto& tet = ex.tets[worst];
+  Vec3 c{0, 0, 0};
+  for (std::uint32_t v : tet) c = c + 0.25 * ex.points[v];
+  std::string text = fmt::format(
+      "{} tet{} of gmsh's mesh {} flat (volume zero relative to the edges) after {}optimisation; the flattest, tet {} "
+      "(shape {:.3g}), at ({:.6g}, {:.6g}, {:.6g}) has its nodes on {}",
+      shapes.flat_count, shapes.flat_count == 1 ? "" : "s", shapes.flat_count == 1 ? "is" : "are", extra ? "gmsh's and the extra " : "gmsh's ",
+      worst, shapes.min_shape, c[0], c[1], c[2], flat_tet_entities(ex, tet));
+  std::vector<const CadDefect*> near;
+  for (const CadDefect& d : defects)
+    if (norm(d.at - c) <= 5 * size) near.push_back(&d);
+  std::sort(near.begin(), near.end(), [&](const CadDefect* a, const CadDefect* b) { return norm(a->at - c) < norm(b->at - c); });
+  if (!near.empty()) {
+    text += "; CAD defects there: ";
+    for (std::size_t i = 0; i < near.size() && i < 3; ++i) text += (i ? "; " : "") + describe_cad_defect(*near[i]);
+  } else if (!defects.empty()) {
+    text += fmt::format("; the CAD has {} defect{} elsewhere (dualblock info lists them)", defects.size(), defects.size() == 1 ? "" : "s");
+  }
+  text += extra ? "; try another size (10% more or fewer tets), or repair the CAD there"
+                : "; try another size (10% more or fewer tets), --optimise extra, or repair the CAD there";
+  return text;
+}
+
+// Debian's gmsh 4.8.4 has no Netgen: the extra pass is gmsh's own optimiser forced for more
+// passes at a higher quality bar, then node relocation.
+void extra_optimisation() {
+  gmsh::option::setNumber("Mesh.OptimizeThreshold", 0.5);
+  gmsh::model::mesh::optimize("", true, 4);
+  gmsh::model::mesh::optimize("Relocate3D", true, 4);
+  gmsh::option::setNumber("Mesh.OptimizeThreshold", 0.3);
+}
+
+// Runs OCC's healing once in a child process (it can crash in 4.8) and reports how many defects
+// it leaves, or -1 when it failed, crashed, changed the volume or ran past the time limit.
+// OCC's healing steps, as gmsh's healShapes takes them. Measured on gmsh 4.8.4: sewing and
+// making solids lose the solid of a sound part; fixing small edges alone adds vertices.
+struct HealSteps {
+  bool degenerated, small_edges, small_faces;
+};
+constexpr std::array<HealSteps, 2> kHealCandidates = {{{false, false, true}, {true, true, true}}};
+
+void heal_shapes(double tolerance, const HealSteps& steps) {
+  gmsh::vectorpair out;
+  gmsh::model::occ::healShapes(out, {}, tolerance, steps.degenerated, steps.small_edges, steps.small_faces, false, false);
+  gmsh::model::occ::synchronize();
+}
+
+// The trial also meshes the healed surfaces: a healed face gmsh cannot mesh throws inside an
+// OpenMP region, which ends the process.
+int trial_heal(double tolerance, const HealSteps& steps, double volume_before, const GmshLoadOptions& options, double size,
+               double seconds) {
+  const pid_t child = ::fork();
+  if (child < 0) return -1;
+  if (child == 0) {
+    int code = 255;
+    try {
+      heal_shapes(tolerance, steps);
+      const std::vector<int> volumes = entity_tags(3);
+      double volume = 0;
+      for (int t : volumes) {
+        double m = 0;
+        gmsh::model::occ::getMass(3, t, m);
+        volume += std::abs(m);
+      }
+      if (!volumes.empty() && std::abs(volume - volume_before) <= 0.01 * volume_before) {
+        const CadDefectScan after = find_cad_defects(options.defects);
+        set_meshing_options(options, size);
+        gmsh::model::mesh::generate(2);
+        code = static_cast<int>(std::min<std::size_t>(after.coincident_vertices + after.tiny_curves + after.tiny_surfaces, 250));
+      }
+    } catch (...) {
+    }
+    ::_exit(code);
+  }
+  const auto deadline = Clock::now() + std::chrono::duration<double>(seconds);
+  int status = 0;
+  for (;;) {
+    const pid_t done = ::waitpid(child, &status, WNOHANG);
+    if (done == child) break;
+    if (done < 0 && errno != EINTR) return -1;
+    if (Clock::now() >= deadline) {
+      ::kill(child, SIGKILL);
+      ::waitpid(child, &status, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) == 255) return -1;
+  return WEXITSTATUS(status);
+}
+
+bool is_occ_model() {
+  gmsh::vectorpair dim_tags;
+  try {
+    gmsh::model::occ::getEntities(dim_tags, 3);
+  } catch (...) {
+    return false;
+  }
+  return !dim_tags.empty();
+}
+
+// Finds the CAD defects and, when asked and the model is OCC's, heals them where a trial shows
+// that healing works. Fills info.cad_*.
+void scan_and_heal(const GmshLoadOptions& options, double size, GmshSession& session, LoadInfo& info) {
+  CadDefectScan scan = find_cad_defects(options.defects);
+  info.cad_defects = scan.defects;
+  info.cad_defect_threshold = scan.threshold;
+  const std::size_t before = scan.coincident_vertices + scan.tiny_curves + scan.tiny_surfaces;
+  info.cad_heal.defects_after = before;
+  if (before == 0 || !options.heal) return;
+  if (!is_occ_model()) {
+    info.cad_heal.message = "not healed: the model is not OpenCASCADE's (a .geo without SetFactory(\"OpenCASCADE\"))";
+    session.take_messages();
+    return;
+  }
+  const std::vector<int> volumes = entity_tags(3);
+  const double volume = cad_volume(volumes);
+  info.cad_heal.tried = true;
+  const HealSteps* chosen = nullptr;
+  int best = -1;
+  for (const HealSteps& steps : kHealCandidates) {
+    const int trial = trial_heal(scan.threshold, steps, volume, options, size, 60);
+    if (trial >= 0 && static_cast<std::size_t>(trial) < before) {
+      chosen = &steps;
+      break;
+    }
+    best = std::max(best, trial);
+  }
+  if (!chosen) {
+    info.cad_heal.message = best < 0 ? "not healed: OCC's healing failed, crashed or changed the volume in a trial"
+                                     : "not healed: OCC's healing left as many defects";
+    session.take_messages();
+    return;
+  }
+  heal_shapes(scan.threshold, *chosen);
+  const CadDefectScan after = find_cad_defects(options.defects);
+  info.cad_heal.applied = true;
+  info.cad_heal.defects_after = after.coincident_vertices + after.tiny_curves + after.tiny_surfaces;
+  info.cad_heal.message = fmt::format("healed with OCC (tolerance {:.3g}): {} defects left of {}", scan.threshold,
+                                      info.cad_heal.defects_after, before);
+  session.take_messages();
 }
 
 }  // namespace
+
+const char* to_string(TetOptimiser optimiser) {
+  switch (optimiser) {
+    case TetOptimiser::none: return "none";
+    case TetOptimiser::gmsh: return "gmsh";
+    case TetOptimiser::extra: return "extra";
+  }
+  return "gmsh";
+}
 
 double size_for_target_tets(double volume, std::size_t target_tets) {
   return std::cbrt(4.7 * volume / static_cast<double>(std::max<std::size_t>(target_tets, 1)));
@@ -464,6 +664,8 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
                           : fmt::format("the element size {:g} gives more than 1e308 tets, over the limit of {} tets",
                                         size, kMaxTets));
       }
+      scan_and_heal(options, size, *session, model.info);
+      if (entity_tags(3).empty()) return fail("the file holds no volume after healing");
       gmsh::model::mesh::clear();
       set_meshing_options(options, size);
       callbacks.report_progress("mesh", 0.0);
@@ -475,6 +677,13 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
       run.algorithm3d = options.algorithm3d;
       run.threads = options.threads;
       run.size = size;
+      run.optimise = to_string(options.optimise);
+      if (options.optimise == TetOptimiser::extra) {
+        const auto opt_start = Clock::now();
+        extra_optimisation();
+        run.optimise_seconds = seconds_since(opt_start);
+        run.extra = true;
+      }
     } else {
       run.algorithm3d = 0;
       run.threads = 0;
@@ -483,6 +692,22 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
 
     auto extracted = extract_mesh(file);
     if (!extracted) return fail(extracted.error().message.substr(file.size() + 2));
+    TetShapeSummary shapes = summarise_tet_shapes(extracted->points, extracted->tets, options.mesh.flat_shape);
+    if (cad && shapes.flat_count > 0 && options.optimise != TetOptimiser::none && !run.extra) {
+      // gmsh's optimiser left a flat tet: more passes of it and node relocation often remove it.
+      const auto opt_start = Clock::now();
+      extra_optimisation();
+      run.optimise_seconds = seconds_since(opt_start);
+      run.extra = true;
+      model.info.gmsh = run;
+      extracted = extract_mesh(file);
+      if (!extracted) return fail(extracted.error().message.substr(file.size() + 2));
+      shapes = summarise_tet_shapes(extracted->points, extracted->tets, options.mesh.flat_shape);
+    }
+    if (cad && shapes.flat_count > 0)
+      return fail(describe_flat_tets(*extracted, shapes, model.info.cad_defects, run.size, run.extra));
+    model.info.min_tet_shape = shapes.min_shape;
+    model.info.sliver_tets = shapes.slivers;
     auto built = build_tet_mesh(extracted->points, extracted->tets, options.mesh);
     if (!built) return fail(built.error().message);
     model.info.flipped_tets = built->flipped_tets;

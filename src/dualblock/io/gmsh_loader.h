@@ -6,6 +6,7 @@
 #include "dualblock/core/error.h"
 #include "dualblock/core/log.h"
 #include "dualblock/geometry/feature_tagging.h"
+#include "dualblock/io/cad_defects.h"
 #include "dualblock/io/model.h"
 #include "dualblock/mesh/tet_mesh.h"
 
@@ -15,6 +16,9 @@ namespace dualblock {
 // this big and its frame field fit in about 8 GB; more would mesh for hours.
 inline constexpr std::size_t kMaxTets = 5'000'000;
 
+enum class TetOptimiser { none, gmsh, extra };
+const char* to_string(TetOptimiser optimiser);
+
 struct GmshLoadOptions {
   // CAD only. Target tet count: the size is h = (4.7 V / N)^(1/3) for a part of volume V
   // (gmsh's Delaunay gives about 4.7 V / h^3 tets). Ignored when `size` is set.
@@ -23,6 +27,15 @@ struct GmshLoadOptions {
   std::size_t default_target_tets = 50000;  // when neither is given
   int algorithm3d = 1;                      // pinned: meshes differ between algorithms
   int threads = 1;                          // pinned: HXT meshes depend on the thread count
+  // Tet optimisation after meshing: gmsh's own (Mesh.Optimize) by default, then an extra pass
+  // (gmsh's optimiser forced at a higher bar, Relocate3D: Debian's gmsh has no Netgen)
+  // automatically when a flat tet survives it; `extra` runs that pass always; `none` neither.
+  TetOptimiser optimise = TetOptimiser::gmsh;
+  // CAD defects (coincident vertices, tiny curves and surfaces) are always looked for and reported;
+  // with `heal` OCC's shape healing is tried on them (first in a child process: it can crash) and
+  // kept when it leaves fewer defects and the same volume.
+  bool heal = true;
+  CadDefectOptions defects;
   FeatureTaggingOptions features;
   TetMeshBuildOptions mesh;
   // Discrete fallback for a .msh without boundary triangles.

@@ -2,6 +2,7 @@
 // Model: a loaded part — its tet mesh, its geometry and classification, and what the file
 // carried for later stages (frames, singular tets).
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,6 +18,27 @@ struct GmshRunInfo {
   int algorithm3d = 1;  // gmsh Mesh.Algorithm3D (1 Delaunay, 10 HXT)
   int threads = 1;      // gmsh General.NumThreads
   double size = 0;      // target element size used (0: the file's own mesh)
+  std::string optimise = "none";  // "gmsh" (Mesh.Optimize), "extra" (and an extra pass), "none"
+  bool extra = false;             // the extra pass ran (asked, or a flat tet survived gmsh's)
+  double optimise_seconds = 0;    // of it the extra pass (gmsh's own is inside meshing)
+};
+
+// A CAD defect found at load (io/cad_defects.h).
+struct CadDefect {
+  std::string kind;                // "coincident_vertices", "tiny_curve", "tiny_surface"
+  int dim = 0;                     // of the entities: 0, 1 or 2
+  std::vector<std::uint32_t> ids;  // dense entity ids of the model as read
+  std::vector<int> tags;           // the CAD's own tags
+  Vec3 at{};                       // where (midpoint, curve middle, surface centre)
+  double size = 0;                 // distance, length or area
+};
+
+// What the load did about CAD defects.
+struct CadHealInfo {
+  bool tried = false;    // healing was tried (in a child process first: OCC's healing can crash)
+  bool applied = false;  // and kept: it left fewer defects and the same volume
+  std::size_t defects_after = 0;
+  std::string message;   // why not, or what changed
 };
 
 struct LoadInfo {
@@ -30,6 +52,13 @@ struct LoadInfo {
   double mesh_seconds = 0;        // gmsh's tet meshing only (0 when the file holds a mesh)
   std::optional<GmshRunInfo> gmsh;
   std::vector<std::string> warnings;
+  // CAD only: defects of the model as read, their threshold, and the healing.
+  std::vector<CadDefect> cad_defects;
+  double cad_defect_threshold = 0;
+  CadHealInfo cad_heal;
+  // Tet shapes (mesh/tet_shape.h) of the mesh used: smallest, and slivers below 1e-3.
+  double min_tet_shape = 1;
+  std::size_t sliver_tets = 0;
 };
 
 struct Model {

@@ -104,7 +104,9 @@ nlohmann::json model_report(const Model& model) {
                {"boundary_faces", mesh.num_boundary_faces()},
                {"flipped_tets", model.info.flipped_tets},
                {"unreferenced_vertices", model.info.unreferenced_vertices},
-               {"ignored_cells", model.info.ignored_cells}};
+               {"ignored_cells", model.info.ignored_cells},
+               {"min_shape", model.info.min_tet_shape},
+               {"slivers", model.info.sliver_tets}};
   r["geometry"] = {{"source", geo.source},
                    {"vertices", geo.vertices.size()},
                    {"corners", corners},
@@ -128,10 +130,20 @@ nlohmann::json model_report(const Model& model) {
     r["gmsh"] = {{"version", model.info.gmsh->version},
                  {"algorithm3d", model.info.gmsh->algorithm3d},
                  {"threads", model.info.gmsh->threads},
-                 {"size", model.info.gmsh->size}};
+                 {"size", model.info.gmsh->size},
+                 {"optimise", model.info.gmsh->optimise},
+                 {"extra_optimisation", model.info.gmsh->extra},
+                 {"optimise_s", model.info.gmsh->optimise_seconds}};
   } else {
     r["gmsh"] = nullptr;
   }
+  json defects = json::array();
+  for (const CadDefect& d : model.info.cad_defects)
+    defects.push_back({{"kind", d.kind}, {"ids", d.ids}, {"tags", d.tags}, {"at", {d.at[0], d.at[1], d.at[2]}}, {"size", d.size}});
+  const CadHealInfo& heal = model.info.cad_heal;
+  r["cad"] = {{"defects", defects},
+              {"threshold", model.info.cad_defect_threshold},
+              {"healing", {{"tried", heal.tried}, {"applied", heal.applied}, {"defects_after", heal.defects_after}, {"message", heal.message}}}};
   r["warnings"] = model.info.warnings;
   return r;
 }
@@ -331,6 +343,27 @@ std::string format_model_report(const nlohmann::json& r) {
     out += fmt::format("gmsh            {} (Algorithm3D {}, {} threads, size {:.6g})\n",
                        r.at("gmsh").at("version").get<std::string>(), r.at("gmsh").at("algorithm3d").get<int>(),
                        r.at("gmsh").at("threads").get<int>(), r.at("gmsh").at("size").get<double>());
+  if (m.contains("min_shape"))
+    out += fmt::format("tet shape       smallest {:.3g} (1 regular), {} slivers below 0.001\n", m.at("min_shape").get<double>(),
+                       m.at("slivers").get<std::size_t>());
+  if (r.contains("cad") && !r.at("cad").at("defects").empty()) {
+    const auto& cad = r.at("cad");
+    out += fmt::format("CAD defects     {} below {:.3g} (1e-3 of the part's diagonal){}\n", cad.at("defects").size(),
+                       cad.at("threshold").get<double>(),
+                       cad.at("healing").at("message").get<std::string>().empty() ? ""
+                                                                                   : "; " + cad.at("healing").at("message").get<std::string>());
+    for (const auto& d : cad.at("defects")) {
+      const auto& at = d.at("at");
+      const auto ids = d.at("ids").get<std::vector<std::uint32_t>>();
+      const auto tags = d.at("tags").get<std::vector<int>>();
+      const std::string kind = d.at("kind").get<std::string>();
+      const std::string what = kind == "coincident_vertices"
+                                   ? fmt::format("vertices {} and {} (tags {}, {}) {:.3g} apart", ids[0], ids[1], tags[0], tags[1], d.at("size").get<double>())
+                               : kind == "tiny_curve" ? fmt::format("curve {} (tag {}) {:.3g} long", ids[0], tags[0], d.at("size").get<double>())
+                                                      : fmt::format("surface {} (tag {}) area {:.3g}", ids[0], tags[0], d.at("size").get<double>());
+      out += fmt::format("  {} at ({:.6g}, {:.6g}, {:.6g})\n", what, at[0].get<double>(), at[1].get<double>(), at[2].get<double>());
+    }
+  }
   if (r.contains("frame")) {
     const auto& f = r.at("frame");
     const auto& s = r.at("singularity");

@@ -1,0 +1,115 @@
+// Loading CAD robustly: defects found and healed, slivers judged by their shape, flat tets named.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "dualblock/io/load_model.h"
+#include "dualblock/session/report.h"
+
+using namespace dualblock;
+
+namespace {
+
+const std::filesystem::path kModels = std::filesystem::path(DUALBLOCK_TEST_DATA_DIR) / "models";
+
+std::size_t count_kind(const std::vector<CadDefect>& defects, const std::string& kind) {
+  std::size_t n = 0;
+  for (const CadDefect& d : defects) n += d.kind == kind;
+  return n;
+}
+
+// tiny_step: a 30 x 30 x 8 L plate whose outline steps by 1e-4 at (10, 10).
+void expect_tiny_step_defects(const Model& model) {
+  const auto& defects = model.info.cad_defects;
+  EXPECT_EQ(count_kind(defects, "coincident_vertices"), 2u);
+  EXPECT_EQ(count_kind(defects, "tiny_curve"), 2u);
+  EXPECT_EQ(count_kind(defects, "tiny_surface"), 1u);
+  for (const CadDefect& d : defects) {
+    EXPECT_NEAR(d.at[0], 10.0, 1e-3) << d.kind;
+    EXPECT_NEAR(d.at[1], 10.0, 1e-3) << d.kind;
+    if (d.kind == "coincident_vertices") {
+      ASSERT_EQ(d.ids.size(), 2u);
+      ASSERT_EQ(d.tags.size(), 2u);
+      EXPECT_NEAR(d.size, 1e-4, 1e-9);
+    }
+    if (d.kind == "tiny_curve") EXPECT_NEAR(d.size, 1e-4, 1e-9);
+    if (d.kind == "tiny_surface") EXPECT_NEAR(d.size, 8e-4, 1e-8);
+  }
+  EXPECT_NEAR(model.info.cad_defect_threshold, 1e-3 * std::sqrt(30.0 * 30 + 30 * 30 + 8 * 8), 1e-9);
+}
+
+}  // namespace
+
+TEST(CadLoad, CoincidentVerticesTinyCurvesAndFacesAreReportedAndHealed) {
+  for (const char* name : {"tiny_step.step", "tiny_step.geo"}) {
+    LoadOptions options;
+    options.target_tets = 4000;
+    auto model = load_model(kModels / name, options);
+    ASSERT_TRUE(model.ok()) << model.error().message;
+    expect_tiny_step_defects(*model);
+    // OCC's small-face fix removed the step: the plain L plate (8 faces, 12 vertices) remains.
+    EXPECT_TRUE(model->info.cad_heal.tried) << name;
+    EXPECT_TRUE(model->info.cad_heal.applied) << name << ": " << model->info.cad_heal.message;
+    EXPECT_EQ(model->info.cad_heal.defects_after, 0u) << name;
+    EXPECT_EQ(model->geometry.surfaces.size(), 8u) << name;
+    EXPECT_EQ(model->geometry.vertices.size(), 12u) << name;
+    EXPECT_NEAR(model->mesh.total_volume(), 30.0 * 30 * 8 - 20.0 * 20 * 8, 1e-2) << name;
+    EXPECT_GT(model->info.min_tet_shape, 0.05) << name;
+    // The report keys the UI and `info` read.
+    const auto report = model_report(*model);
+    ASSERT_EQ(report.at("cad").at("defects").size(), 5u);
+    EXPECT_EQ(report.at("cad").at("defects")[0].at("kind"), "coincident_vertices");
+    EXPECT_EQ(report.at("cad").at("defects")[0].at("at").size(), 3u);
+    EXPECT_EQ(report.at("cad").at("healing").at("applied"), true);
+    EXPECT_NE(format_model_report(report).find("vertices"), std::string::npos);
+  }
+}
+
+TEST(CadLoad, UnhealedDefectsStillLoad) {
+  LoadOptions options;
+  options.target_tets = 4000;
+  options.heal = false;
+  auto model = load_model(kModels / "tiny_step.step", options);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  expect_tiny_step_defects(*model);
+  EXPECT_FALSE(model->info.cad_heal.tried);
+  EXPECT_EQ(model->geometry.surfaces.size(), 9u);
+  EXPECT_GT(model->info.min_tet_shape, 0.0);
+}
+
+TEST(CadLoad, SoundPartHasNoDefects) {
+  LoadOptions options;
+  options.target_tets = 2000;
+  auto model = load_model(kModels / "l_block.geo", options);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  EXPECT_TRUE(model->info.cad_defects.empty());
+  EXPECT_FALSE(model->info.cad_heal.tried);
+  ASSERT_TRUE(model->info.gmsh.has_value());
+  EXPECT_EQ(model->info.gmsh->optimise, "gmsh");
+  EXPECT_FALSE(model->info.gmsh->extra);  // no flat tet: no extra pass
+}
+
+// A flat tet that survives both optimisers is an error naming where it is, the CAD entities its
+// nodes lie on, the defects near it, and what to try; the extra optimisation ran first. (A flatness bar above every tet's shape
+// makes gmsh's own mesh fail it.)
+TEST(CadLoad, SurvivingFlatTetIsNamedWithItsEntitiesAndDefects) {
+  LoadOptions options;
+  options.target_tets = 3000;
+  options.heal = false;
+  options.mesh.flat_shape = 2.0;  // every tet is "flat"
+  auto model = load_model(kModels / "tiny_step.step", options);
+  ASSERT_FALSE(model.ok());
+  const std::string& msg = model.error().message;
+  EXPECT_NE(msg.find("tiny_step.step: "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("flat (volume zero relative to the edges) after gmsh's and the extra optimisation"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("the flattest, tet "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("has its nodes on surface "), std::string::npos) << msg;  // a boundary sliver
+  EXPECT_NE(msg.find("(CAD tag "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("try another size"), std::string::npos) << msg;
+
+  options.optimise = TetOptimiser::none;
+  model = load_model(kModels / "tiny_step.step", options);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().message.find("--optimise extra"), std::string::npos) << model.error().message;
+}
