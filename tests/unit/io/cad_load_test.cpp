@@ -104,7 +104,7 @@ TEST(CadLoad, SurvivingFlatTetIsNamedWithItsEntitiesAndDefects) {
   EXPECT_NE(msg.find("tiny_step.step: "), std::string::npos) << msg;
   EXPECT_NE(msg.find("flat (volume zero relative to the edges) after gmsh's and the extra optimisation"), std::string::npos) << msg;
   EXPECT_NE(msg.find("the flattest, tet "), std::string::npos) << msg;
-  EXPECT_NE(msg.find("has its nodes on surface "), std::string::npos) << msg;  // a boundary sliver
+  EXPECT_NE(msg.find("curve 11 (CAD tag 12)"), std::string::npos) << msg;  // at the step
   EXPECT_NE(msg.find("(CAD tag "), std::string::npos) << msg;
   EXPECT_NE(msg.find("try another size"), std::string::npos) << msg;
 
