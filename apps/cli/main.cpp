@@ -104,6 +104,8 @@ struct CommonOptions {
   bool quiet = false;
   bool trust_geo = false;           // --trust-geo: a .geo may run commands (geo_safety.h)
   double geo_time_limit_s = 60;     // --geo-time-limit
+  std::string optimise = "gmsh";    // --optimise: tet optimisation after gmsh meshes CAD
+  bool no_heal = false;             // --no-heal: keep CAD defects as read
 };
 
 // The session's options for one CLI command: progress, and how models load.
@@ -112,6 +114,10 @@ SessionOptions session_options(const CommonOptions& common) {
   options.callbacks = make_callbacks(common.quiet);
   options.load.trust_geo = common.trust_geo;
   options.load.geo_time_limit_s = common.geo_time_limit_s;
+  options.load.optimise = common.optimise == "none"    ? TetOptimiser::none
+                          : common.optimise == "extra" ? TetOptimiser::extra
+                                                       : TetOptimiser::gmsh;
+  options.load.heal = !common.no_heal;
   return options;
 }
 
@@ -411,6 +417,12 @@ int main(int argc, char** argv) {
     sub->add_option("--geo-time-limit", common.geo_time_limit_s,
                     "Seconds a .geo may take to be read before it is stopped (0: no limit; default 60)")
         ->check(kFinite & CLI::Range(0.0, 1e6));
+    sub->add_option("--optimise", common.optimise,
+                    "Tet optimisation of a CAD mesh: gmsh (gmsh's own; an extra pass when a flat tet survives it; "
+                    "default), extra (the extra pass always), none")
+        ->check(CLI::IsMember({"gmsh", "extra", "none"}));
+    sub->add_flag("--no-heal", common.no_heal,
+                  "Keep CAD defects as read (default: OCC's healing is tried on coincident vertices, tiny curves and faces)");
   }
 
   try {

@@ -55,8 +55,55 @@ double segment_dihedral(const TetMesh& mesh, const GeometryModel& geometry, cons
   return best;
 }
 
+// +1 or -1: how the CAD normal of a surface points relative to the mesh's outward faces on it (a
+// vote of up to 16 faces; the sign only, so no mesh size enters the angles). 0 when unknown.
+int cad_normal_sign(const TetMesh& mesh, const GeometryModel& geometry, SurfaceId s) {
+  const auto& faces = geometry.surfaces[s.index()].faces;
+  if (faces.empty()) return 0;
+  double vote = 0;
+  const std::size_t step = std::max<std::size_t>(1, faces.size() / 16);
+  for (std::size_t i = 0; i < faces.size(); i += step) {
+    const auto v = mesh.boundary_face_vertices(faces[i]);
+    const Vec3 c = (1.0 / 3) * (mesh.point(v[0]) + mesh.point(v[1]) + mesh.point(v[2]));
+    vote += dot(geometry.cad->surface_normal(s, c), mesh.boundary_face_normal(faces[i]));
+  }
+  return vote > 0 ? 1 : vote < 0 ? -1 : 0;
+}
+
+// The dihedral angle of a curve from the CAD: the angle between the two surfaces' outward normals
+// at kCadSamples points along the curve. False when the CAD cannot give it.
+constexpr int kCadSamples = 16;
+bool cad_dihedral(const TetMesh& mesh, const GeometryModel& geometry, CurveId c, std::vector<int>& signs, double& mean,
+                  double& max_angle) {
+  const GeomCurve& curve = geometry.curves[c.index()];
+  if (curve.surfaces.size() != 2) return false;
+  std::array<std::vector<Vec3>, 2> normals;
+  for (int k = 0; k < 2; ++k) {
+    const SurfaceId s = curve.surfaces[k];
+    if (signs[s.index()] == 2) signs[s.index()] = cad_normal_sign(mesh, geometry, s);
+    if (signs[s.index()] == 0) return false;
+    normals[k] = geometry.cad->surface_normals_along(c, s, kCadSamples);
+    if (normals[k].size() != static_cast<std::size_t>(kCadSamples)) return false;
+  }
+  const double sa = signs[curve.surfaces[0].index()], sb = signs[curve.surfaces[1].index()];
+  double sum = 0;
+  int count = 0;
+  max_angle = 0;
+  for (int i = 0; i < kCadSamples; ++i) {
+    if (dot(normals[0][i], normals[0][i]) == 0 || dot(normals[1][i], normals[1][i]) == 0) continue;
+    const double a = angle_deg(sa * normals[0][i], sb * normals[1][i]);
+    sum += a;
+    max_angle = std::max(max_angle, a);
+    ++count;
+  }
+  if (count == 0) return false;
+  mean = sum / count;
+  return true;
+}
+
 void tag_curves(const TetMesh& mesh, GeometryModel& geometry, const FeatureTaggingOptions& options) {
   const auto faces = segment_faces(mesh, geometry);
+  std::vector<int> signs(geometry.surfaces.size(), 2);  // 2: not yet asked
   for (GeomCurve& curve : geometry.curves) {
     if (curve.surfaces.size() < 2) {
       curve.kind = CurveKind::seam;
@@ -64,6 +111,18 @@ void tag_curves(const TetMesh& mesh, GeometryModel& geometry, const FeatureTaggi
       curve.mean_dihedral_deg = 0;
       continue;
     }
+    const CurveId id(static_cast<std::uint32_t>(&curve - geometry.curves.data()));
+    double cad_mean = 0, cad_max = 0;
+    if (geometry.cad && options.exact_angles && cad_dihedral(mesh, geometry, id, signs, cad_mean, cad_max)) {
+      // A join drawn at exactly the threshold comes out a rounding error either side of it (MAMBO
+      // S40's 30-degree arm foot: 30.000000001): it counts as at most the threshold, smooth.
+      curve.kind = cad_mean <= options.smooth_angle_deg + 1e-6 ? CurveKind::smooth : CurveKind::sharp;
+      curve.mean_dihedral_deg = cad_mean;
+      curve.max_dihedral_deg = cad_max;
+      curve.dihedral_from_cad = true;
+      continue;
+    }
+    curve.dihedral_from_cad = false;
     double sum = 0, max_angle = 0;
     std::size_t count = 0;
     for (const auto& segment : curve.segments) {

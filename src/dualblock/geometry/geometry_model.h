@@ -46,6 +46,9 @@ struct GeomCurve {
   double max_dihedral_deg = 0;
   // Mean of that angle over the curve's segments (what decides smooth or sharp); 0 for seams.
   double mean_dihedral_deg = 0;
+  // Whether the two angles above come from the CAD surfaces' normals at samples of the curve
+  // (exact, independent of the mesh) or from the mesh's boundary faces along it.
+  bool dihedral_from_cad = false;
   int source_tag = -1;
 };
 
@@ -74,6 +77,17 @@ class CadProjector {
   virtual ~CadProjector() = default;
   virtual Vec3 project_on_curve(CurveId curve, const Vec3& p) const = 0;
   virtual Vec3 project_on_surface(SurfaceId surface, const Vec3& p) const = 0;
+  // Points of the curve at parameters lo + (i + 0.5)(hi - lo)/n, i < n; empty when the CAD cannot
+  // evaluate it.
+  virtual std::vector<Vec3> curve_points(CurveId curve, int n) const { (void)curve, (void)n; return {}; }
+  // The CAD surface's unit normal at those points of the curve (in the surface parametrisation's
+  // orientation, not necessarily outward); a zero vector where it is undefined (a cone's apex).
+  virtual std::vector<Vec3> surface_normals_along(CurveId curve, SurfaceId surface, int n) const {
+    (void)curve, (void)surface, (void)n;
+    return {};
+  }
+  // The unit normal at the point of the surface closest to p (orientation as above), or zero.
+  virtual Vec3 surface_normal(SurfaceId surface, const Vec3& p) const { (void)surface, (void)p; return {0, 0, 0}; }
 };
 
 struct GeometryModel {

@@ -64,6 +64,73 @@ class GmshCadProjector final : public CadProjector {
   }
 
   Vec3 project_on_curve(CurveId curve, const Vec3& p) const override { return project(1, curve_tags_[curve.index()], p); }
+
+  std::vector<Vec3> curve_points(CurveId curve, int n) const override {
+    std::lock_guard lock(session_->mutex());
+    try {
+      gmsh::model::setCurrent(model_);
+      const std::vector<double> params = curve_params(curve_tags_[curve.index()], n);
+      std::vector<double> xyz;
+      gmsh::model::getValue(1, curve_tags_[curve.index()], params, xyz);
+      if (params.empty() || xyz.size() != 3 * params.size()) return {};
+      std::vector<Vec3> out(params.size());
+      for (std::size_t i = 0; i < out.size(); ++i) out[i] = {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
+      return out;
+    } catch (...) {
+      return {};
+    }
+  }
+
+  // The curve's parameters mapped onto the surface through its p-curve (exact, and cheaper than a
+  // closest-point search); the closest point where gmsh has no p-curve.
+  std::vector<Vec3> surface_normals_along(CurveId curve, SurfaceId surface, int n) const override {
+    std::lock_guard lock(session_->mutex());
+    try {
+      gmsh::model::setCurrent(model_);
+      const int ctag = curve_tags_[curve.index()], stag = surface_tags_[surface.index()];
+      const std::vector<double> params = curve_params(ctag, n);
+      if (params.empty()) return {};
+      std::vector<double> uv;
+      try {
+        gmsh::model::reparametrizeOnSurface(1, ctag, params, stag, uv);
+      } catch (...) {
+        uv.clear();
+      }
+      if (uv.size() != 2 * params.size()) {
+        std::vector<double> xyz, closest, ignored;
+        gmsh::model::getValue(1, ctag, params, xyz);
+        gmsh::model::getClosestPoint(2, stag, xyz, closest, ignored);
+        gmsh::model::getParametrization(2, stag, closest, uv);
+      }
+      if (uv.size() != 2 * params.size()) return {};
+      std::vector<double> normals;
+      gmsh::model::getNormal(stag, uv, normals);
+      if (normals.size() != 3 * params.size()) return {};
+      std::vector<Vec3> out(params.size());
+      for (std::size_t i = 0; i < out.size(); ++i) out[i] = unit_or_zero({normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]});
+      return out;
+    } catch (...) {
+      return {};
+    }
+  }
+
+  Vec3 surface_normal(SurfaceId surface, const Vec3& p) const override {
+    std::lock_guard lock(session_->mutex());
+    try {
+      gmsh::model::setCurrent(model_);
+      // gmsh 4.8's getClosestPoint returns no usable surface parameters: ask getParametrization.
+      std::vector<double> closest, uv, normal;
+      gmsh::model::getClosestPoint(2, surface_tags_[surface.index()], {p[0], p[1], p[2]}, closest, uv);
+      if (closest.size() != 3) return {0, 0, 0};
+      gmsh::model::getParametrization(2, surface_tags_[surface.index()], closest, uv);
+      if (uv.size() != 2) return {0, 0, 0};
+      gmsh::model::getNormal(surface_tags_[surface.index()], uv, normal);
+      if (normal.size() != 3) return {0, 0, 0};
+      return unit_or_zero({normal[0], normal[1], normal[2]});
+    } catch (...) {
+      return {0, 0, 0};
+    }
+  }
   Vec3 project_on_surface(SurfaceId surface, const Vec3& p) const override {
     return project(2, surface_tags_[surface.index()], p);
   }
@@ -80,6 +147,20 @@ class GmshCadProjector final : public CadProjector {
     } catch (...) {
     }
     return p;
+  }
+
+  static Vec3 unit_or_zero(const Vec3& v) {
+    const double l = norm(v);
+    return l > 1e-12 && std::isfinite(l) ? (1.0 / l) * v : Vec3{0, 0, 0};
+  }
+
+  static std::vector<double> curve_params(int tag, int n) {
+    std::vector<double> lo, hi;
+    gmsh::model::getParametrizationBounds(1, tag, lo, hi);
+    if (lo.size() != 1 || hi.size() != 1 || n <= 0) return {};
+    std::vector<double> params(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) params[i] = lo[0] + (hi[0] - lo[0]) * (i + 0.5) / n;
+    return params;
   }
 
   std::shared_ptr<GmshSession> session_;
@@ -341,7 +422,8 @@ Expected<GeometryModel> classify_on_entities(const std::string& file, const TetM
       ++demoted;
     }
   (void)demoted;
-  tag_features(mesh, geo, options.features);
+  // CAD: tagged once the projector exists (exact angles from the CAD surfaces), after the lock.
+  if (!is_cad_extension(file)) tag_features(mesh, geo, options.features);
   return geo;
 }
 
@@ -754,6 +836,7 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
     }
   }
   lock.unlock();
+  if (keep_gmsh_model) tag_features(model.mesh, model.geometry, options.features);
   model.info.load_seconds = seconds_since(start);
   return model;
 }

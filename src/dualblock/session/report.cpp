@@ -41,7 +41,8 @@ nlohmann::json geometry_entities_report(const Model& model) {
     for (GeomVertexId v : g.vertices) ends.push_back(v.value);
     for (SurfaceId s : g.surfaces) faces.push_back(s.value);
     curves.push_back({{"id", c}, {"kind", to_string(g.kind)}, {"vertices", ends}, {"surfaces", faces}, {"length", length},
-                      {"dihedral_deg", g.mean_dihedral_deg}, {"max_dihedral_deg", g.max_dihedral_deg}, {"tag", g.source_tag}});
+                      {"dihedral_deg", g.mean_dihedral_deg}, {"max_dihedral_deg", g.max_dihedral_deg},
+                      {"dihedral_source", g.dihedral_from_cad ? "cad" : "mesh"}, {"tag", g.source_tag}});
   }
   for (std::size_t s = 0; s < geo.surfaces.size(); ++s) {
     const GeomSurface& g = geo.surfaces[s];

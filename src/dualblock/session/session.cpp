@@ -86,6 +86,12 @@ Status Session::load(const nlohmann::json& command, const std::filesystem::path&
     options.target_tets.reset();
   }
   if (command.contains("trust_geo")) options.trust_geo = command.at("trust_geo").get<bool>();
+  if (command.contains("heal")) options.heal = command.at("heal").get<bool>();
+  if (command.contains("angles")) options.features.exact_angles = command.at("angles").get<std::string>() != "mesh";
+  if (command.contains("optimise")) {
+    const std::string o = command.at("optimise").get<std::string>();
+    options.optimise = o == "none" ? TetOptimiser::none : o == "extra" ? TetOptimiser::extra : TetOptimiser::gmsh;
+  }
   if (command.contains("feature_angle")) options.feature_angle_deg = command.at("feature_angle").get<double>();
   if (command.contains("smooth_angle")) {
     const double angle = command.at("smooth_angle").get<double>();

@@ -1,6 +1,8 @@
 // Loading CAD robustly: defects found and healed, slivers judged by their shape, flat tets named.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -112,4 +114,37 @@ TEST(CadLoad, SurvivingFlatTetIsNamedWithItsEntitiesAndDefects) {
   model = load_model(kModels / "tiny_step.step", options);
   ASSERT_FALSE(model.ok());
   EXPECT_NE(model.error().message.find("--optimise extra"), std::string::npos) << model.error().message;
+}
+
+// cone_joins: a cylinder between a cone 31 degrees off it (below) and one 29 degrees off (above),
+// curved on both sides of each join. The CAD's normals give the same angles and tags at any size.
+TEST(CadLoad, CurveAnglesComeFromTheCadAndDoNotChangeWithTheMeshSize) {
+  std::vector<std::vector<std::string>> kinds;
+  for (std::size_t tets : {2000u, 6000u, 15000u}) {
+    LoadOptions options;
+    options.target_tets = tets;
+    options.features.exact_angles = true;
+    auto model = load_model(kModels / "cone_joins.geo", options);
+    ASSERT_TRUE(model.ok()) << model.error().message;
+    std::vector<std::string> k;
+    std::vector<double> joins;
+    for (const GeomCurve& c : model->geometry.curves) {
+      k.push_back(to_string(c.kind));
+      if (c.kind == CurveKind::seam) continue;
+      EXPECT_TRUE(c.dihedral_from_cad);
+      EXPECT_NEAR(c.max_dihedral_deg, c.mean_dihedral_deg, 1e-9);  // constant along a circle
+      joins.push_back(c.mean_dihedral_deg);
+    }
+    std::sort(joins.begin(), joins.end());
+    ASSERT_EQ(joins.size(), 4u) << tets;
+    EXPECT_NEAR(joins[0], 29.0, 1e-6);  // cylinder / upper cone: smooth below 30
+    EXPECT_NEAR(joins[1], 31.0, 1e-6);  // cylinder / lower cone: sharp
+    EXPECT_NEAR(joins[2], 59.0, 1e-6);  // upper cone / top disc
+    EXPECT_NEAR(joins[3], 61.0, 1e-6);  // lower cone / bottom disc
+    EXPECT_EQ(model->geometry.count_curves(CurveKind::smooth), 1u) << tets;
+    EXPECT_EQ(model->geometry.count_curves(CurveKind::sharp), 3u) << tets;
+    kinds.push_back(k);
+  }
+  EXPECT_EQ(kinds[0], kinds[1]);
+  EXPECT_EQ(kinds[0], kinds[2]);
 }
