@@ -441,6 +441,10 @@ void set_meshing_options(const GmshLoadOptions& options, double size) {
   gmsh::option::setNumber("Mesh.Algorithm", 6);  // Frontal-Delaunay surfaces
   gmsh::option::setNumber("Mesh.Algorithm3D", options.algorithm3d);
   gmsh::option::setNumber("General.NumThreads", options.threads);
+  // 0 would mean "General.NumThreads" in gmsh 4.8, but say it: HXT's meshes depend on the count.
+  gmsh::option::setNumber("Mesh.MaxNumThreads1D", options.threads);
+  gmsh::option::setNumber("Mesh.MaxNumThreads2D", options.threads);
+  gmsh::option::setNumber("Mesh.MaxNumThreads3D", options.threads);
   gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
   gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
   gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
