@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
   const std::vector<Config> configs = {{"delaunay", 1, 1}, {"hxt", 10, 1}, {"hxt", 10, 2}};
   std::printf("model: %s\n", model.c_str());
   std::printf("%8s %-9s %3s %8s %7s %7s %7s %7s %8s %6s %s\n", "target", "algo", "thr", "tets", "read_s", "gmsh_s", "ours_s",
-              "frame_s", "pick_s", "ovh", "same mesh when run again");
+              "frame_s", "pick_s", "ovh", "mesh hash, same when run again");
   for (std::size_t target : targets)
     for (const Config& config : configs) {
       LoadOptions options;
@@ -77,9 +77,9 @@ int main(int argc, char** argv) {
       const bool same = again && mesh_hash(again->mesh) == mesh_hash(loaded->mesh);
       const LoadInfo& info = loaded->info;
       const double ours = info.load_seconds - info.read_seconds - info.mesh_seconds;
-      std::printf("%8zu %-9s %3d %8zu %7.3f %7.3f %7.3f %7.3f %8.3f %5.1f%% %s\n", target, config.name, config.threads,
+      std::printf("%8zu %-9s %3d %8zu %7.3f %7.3f %7.3f %7.3f %8.3f %5.1f%% %016llx %s\n", target, config.name, config.threads,
                   loaded->mesh.num_tets(), info.read_seconds, info.mesh_seconds, ours, frame_s, info.load_seconds + frame_s,
-                  100 * ours / info.mesh_seconds, same ? "yes" : "NO");
+                  100 * ours / info.mesh_seconds, static_cast<unsigned long long>(mesh_hash(loaded->mesh)), same ? "yes" : "NO");
       std::fflush(stdout);
     }
   std::printf("goals: first pick (pick_s) <= 3 s at 134k tets, <= 8 s at 350k (2 cores); overhead <= 20%% of gmsh_s\n");

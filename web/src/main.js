@@ -738,6 +738,26 @@ async function loadHex() {
   buildHex();
 }
 
+// CAD defects found at load (report cad.defects): what, where (click to fly there), and the healing.
+function showCadDefects(cad) {
+  const list = $('cad-defects');
+  list.innerHTML = '';
+  if (!cad || !cad.defects?.length) return;
+  const head = document.createElement('li');
+  head.innerHTML = `<b class="bad">${cad.defects.length} CAD defect${cad.defects.length > 1 ? 's' : ''}</b> ${cad.healing?.message ?? ''}`;
+  list.appendChild(head);
+  for (const d of cad.defects) {
+    const li = document.createElement('li');
+    const at = d.at.map((x) => Number(x.toPrecision(5))).join(', ');
+    const what = d.kind === 'coincident_vertices' ? `vertices ${d.ids[0]} and ${d.ids[1]} ${d.size.toPrecision(3)} apart`
+      : d.kind === 'tiny_curve' ? `curve ${d.ids[0]} ${d.size.toPrecision(3)} long` : `surface ${d.ids[0]} of area ${d.size.toPrecision(3)}`;
+    li.textContent = `${what} at (${at})`;
+    li.style.cursor = 'pointer';
+    li.onclick = () => flyTo(new THREE.Vector3(...d.at));
+    list.appendChild(li);
+  }
+}
+
 // ---------- state from the server ----------
 async function applyState(s) {
   state = s;
@@ -750,6 +770,7 @@ async function applyState(s) {
     for (const k of ['frames', 'zones', 'blocks', 'hex']) loadedKeys[k] = undefined;
     disposeGroup(layers.frames);
   }
+  showCadDefects(s.model ? r.cad : null);
   const framesKey = s.frames ? keyOf([modelKey, r.frame, r.singularity?.lines]) : null;
   if (framesKey !== loadedKeys.frames) {
     loadedKeys.frames = framesKey;
