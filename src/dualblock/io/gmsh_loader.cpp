@@ -599,6 +599,7 @@ bool is_occ_model() {
 // that healing works. Fills info.cad_*.
 void scan_and_heal(const GmshLoadOptions& options, double size, GmshSession& session, LoadInfo& info) {
   CadDefectScan scan = find_cad_defects(options.defects);
+  session.take_messages();  // the scan's OCC queries log errors on a built-in kernel model: not the user's
   info.cad_defects = scan.defects;
   info.cad_defect_threshold = scan.threshold;
   const std::size_t before = scan.coincident_vertices + scan.tiny_curves + scan.tiny_surfaces;

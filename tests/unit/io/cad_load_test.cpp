@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "dualblock/io/load_model.h"
 #include "dualblock/session/report.h"
+#include "support/temp_dir.h"
 
 using namespace dualblock;
 
@@ -147,4 +149,20 @@ TEST(CadLoad, CurveAnglesComeFromTheCadAndDoNotChangeWithTheMeshSize) {
   }
   EXPECT_EQ(kinds[0], kinds[1]);
   EXPECT_EQ(kinds[0], kinds[2]);
+}
+
+// A .geo on gmsh's built-in kernel has no OCC lengths or areas: the scan measures curves by
+// sampling and surfaces by their box, and its OCC queries' logged errors do not fail the load.
+TEST(CadLoad, BuiltInKernelGeoIsScannedToo) {
+  dualblock::testing::TempDir dir;
+  dir.write("box.geo", "Point(1) = {0, 0, 0};\nExtrude {1, 0, 0} { Point{1}; }\nExtrude {0, 1, 0} { Curve{1}; }\n"
+                       "Extrude {0, 0, 1} { Surface{5}; }\n");
+  const auto path = dir.path() / "box.geo";
+  LoadOptions options;
+  options.target_tets = 2000;
+  auto model = load_model(path, options);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  EXPECT_TRUE(model->info.cad_defects.empty());
+  EXPECT_EQ(model->geometry.surfaces.size(), 6u);
+  EXPECT_EQ(model->geometry.count_curves(CurveKind::sharp), 12u);
 }
