@@ -757,12 +757,8 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
       set_meshing_options(options, size);
       callbacks.report_progress("mesh", 0.0);
       const auto mesh_start = Clock::now();
-      // By dimension, to say how far it got (gmsh 4.8 has no progress callback inside a stage); the
-      // same mesh as one generate(3). The fractions are S7's share of the time at 134k tets.
-      gmsh::model::mesh::generate(1);
-      callbacks.report_progress("mesh", 0.01);
-      gmsh::model::mesh::generate(2);
-      callbacks.report_progress("mesh", 0.15);
+      // One generate(3): meshing by dimension (generate(1), (2), (3)) would report progress but
+      // gives another mesh (S7 at 30k: 31023 tets instead of 31031), which the journals' counts pin.
       gmsh::model::mesh::generate(3);
       model.info.mesh_seconds = seconds_since(mesh_start);
       callbacks.report_progress("mesh", 1.0);
