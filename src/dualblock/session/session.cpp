@@ -99,6 +99,12 @@ Status Session::load(const nlohmann::json& command, const std::filesystem::path&
     if (options.trust_geo && !options_.commands_may_trust_geo && !options_.load.trust_geo)
       return input_error("'load': 'trust_geo' is refused: pass --trust-geo to let the models a journal names run commands");
   }
+  if (command.contains("heal")) options.heal = command.at("heal").get<bool>();
+  if (command.contains("angles")) options.features.exact_angles = command.at("angles").get<std::string>() != "mesh";
+  if (command.contains("optimise")) {
+    const std::string o = command.at("optimise").get<std::string>();
+    options.optimise = o == "none" ? TetOptimiser::none : o == "extra" ? TetOptimiser::extra : TetOptimiser::gmsh;
+  }
   if (command.contains("feature_angle")) options.feature_angle_deg = command.at("feature_angle").get<double>();
   if (command.contains("smooth_angle")) {
     const double angle = command.at("smooth_angle").get<double>();
