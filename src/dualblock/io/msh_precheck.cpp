@@ -187,7 +187,8 @@ class Checker {
     } else if (name.rfind("$End", 0) != 0) {
       const std::string end = "$End" + std::string(name.substr(1));
       const std::size_t e = s_.find(end, pos_);
-      pos_ = e == std::string_view::npos ? s_.size() : e + end.size();
+      if (e == std::string_view::npos) refuse(fmt::format("{} has no {}", shown(name.substr(0, 40)), end));
+      pos_ = e + end.size();
     }
     return true;
   }
@@ -496,9 +497,23 @@ class Checker {
     need_end("$Entities");
   }
 
+  // "dim tag \"name\"" per line; gmsh 4.8 crashes on a dimension outside 0-3.
   void physical_names() {
-    const auto n = count();
-    if (n) bound(*n, 6, "$PhysicalNames");
+    const std::uint64_t n = need_count("$PhysicalNames (names)");
+    bound(n, 6, "$PhysicalNames");
+    for (std::uint64_t i = 0; i < n; ++i) {
+      const std::uint64_t dim = need_count("$PhysicalNames (dimension)");
+      if (dim > 3) refuse(fmt::format("$PhysicalNames: dimension {} is not 0-3", dim));
+      need_int("$PhysicalNames (tag)");
+      skip_space();
+      if (pos_ >= s_.size() || s_[pos_] != '"') refuse("$PhysicalNames: a name must be in double quotes");
+      const std::size_t close = s_.find('"', pos_ + 1);
+      const std::size_t nl = s_.find('\n', pos_);
+      if (close == std::string_view::npos || (nl != std::string_view::npos && close > nl))
+        refuse("$PhysicalNames: a name's closing quote is missing");
+      pos_ = close + 1;
+    }
+    need_end("$PhysicalNames");
   }
 
   // $NodeData and kin: string tags, real tags, integer tags (time step, components, entities, ...).

@@ -143,6 +143,12 @@ TEST(MshPrecheck, StructureAgainstCountsAndTags) {
   EXPECT_NE(refusal("$MeshFormat\n4.2 0 8\n$EndMeshFormat\n").find("version '4.2' is not one gmsh writes"),
             std::string::npos);
   EXPECT_NE(refusal("$MeshFormat\n4 1 8\n").find("binary version 4.0 is not read"), std::string::npos);
+  // Found by the msh_loader fuzz target: a physical name of dimension 6 crashed gmsh 4.8.
+  EXPECT_NE(refusal(head + "$PhysicalNames\n1\n6 1 \"solid\"\n$EndPhysicalNames\n").find("dimension 6 is not 0-3"),
+            std::string::npos);
+  EXPECT_NE(refusal(head + "$PhysicalNames\n1\n3 1 \"solid\"\n$EndPhysicalNaems\n").find("'$EndPhysicalNaems' follows"),
+            std::string::npos);
+  EXPECT_NE(refusal(head + "$Comments\nx\n").find("$Comments has no $EndComments"), std::string::npos);
   EXPECT_NE(refusal("$MeshFormat\n4.1 1 8\n$EndMeshFormat\n$Nodes\n").find("the marker after the version line"),
             std::string::npos);
   EXPECT_NE(refusal(head + "$Nodes\n1 3 1 3\n2 1 0 2\n1\n2\n0 0 0\n1 0 0\n$EndNodes\n")
