@@ -23,6 +23,7 @@ Relative paths are resolved against the current working directory at each call.
 """
 
 import json as _json
+import math as _math
 import os as _os
 import warnings as _warnings
 
@@ -34,13 +35,22 @@ Error = _core.Error
 __all__ = ["Session", "Error", "__version__"]
 
 
-def _point(value, name):
+def _usage_error(message):
+    """An Error raised here, before the session sees the command, with the kind the C++ ones carry."""
+    e = Error(message)
+    e.kind = "usage"
+    return e
+
+
+def _point(value, name, cmd):
     try:
         point = [float(x) for x in value]
-    except TypeError:
-        raise Error(f"'{name}' must be three numbers, got {value!r}") from None
+    except (TypeError, ValueError):
+        raise _usage_error(f"'{cmd}': '{name}' must be three numbers, got {value!r}") from None
     if len(point) != 3:
-        raise Error(f"'{name}' must be three numbers, got {len(point)}")
+        raise _usage_error(f"'{cmd}': '{name}' must be three numbers, got {len(point)}")
+    if not all(_math.isfinite(x) for x in point):
+        raise _usage_error(f"'{cmd}': '{name}' must be three finite numbers, got {point}")
     return point
 
 
@@ -63,7 +73,8 @@ class Session:
         try:
             text = _json.dumps(command, allow_nan=False)
         except (TypeError, ValueError) as e:
-            raise Error(f"the command is not JSON: {e}") from None
+            name = command.get("cmd", "?") if isinstance(command, dict) else "?"
+            raise _usage_error(f"'{name}': the command is not JSON (numbers must be finite): {e}") from None
         try:
             self._core.execute(text, _os.getcwd())
         finally:
@@ -99,17 +110,17 @@ class Session:
     def sheet(self, at, dir):
         """Traces a dual sheet from the tet holding `at`, normal to the frame axis nearest `dir`.
         Returns the new sheet's id."""
-        return self._new_sheet(_fields("sheet", at=_point(at, "at"), dir=_point(dir, "dir")))
+        return self._new_sheet(_fields("sheet", at=_point(at, "at", "sheet"), dir=_point(dir, "dir", "sheet")))
 
     def boundary_sheet(self, at, surfaces=None, offset=None, follow_smooth=None):
         """A sheet along the surface nearest `at`, at a small offset. Returns its id."""
-        return self._new_sheet(_fields("boundary_sheet", at=_point(at, "at"),
+        return self._new_sheet(_fields("boundary_sheet", at=_point(at, "at", "boundary_sheet"),
                                        surfaces=None if surfaces is None else [int(s) for s in surfaces],
                                        offset=offset, follow_smooth=follow_smooth))
 
     def plane_sheet(self, at, normal):
         """The plane through `at` with `normal`, as a sheet that ignores the field. Returns its id."""
-        return self._new_sheet(_fields("plane_sheet", at=_point(at, "at"), normal=_point(normal, "normal")))
+        return self._new_sheet(_fields("plane_sheet", at=_point(at, "at", "plane_sheet"), normal=_point(normal, "normal", "plane_sheet")))
 
     def remove_sheet(self, id):
         """Removes the sheet `id`."""

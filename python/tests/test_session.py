@@ -123,8 +123,19 @@ class Commands(TempDirTest):
         with self.assertRaises(dualblock.Error) as e:
             s.execute({"cmd": "load", "path": "a.step", "tet": 5})
         self.assertIn("unknown field 'tet'", str(e.exception))
-        with self.assertRaises(dualblock.Error):
+        with self.assertRaises(dualblock.Error) as e:
             s.sheet(at=[0, 0], dir=[1, 0, 0])
+        self.assertEqual(str(e.exception), "'sheet': 'at' must be three numbers, got 2")
+        self.assertEqual(e.exception.kind, "usage")
+        with self.assertRaises(dualblock.Error) as e:
+            s.sheet(at=[float("nan"), 0, 0], dir=[1, 0, 0])
+        self.assertIn("'sheet': 'at' must be three finite numbers", str(e.exception))
+        with self.assertRaises(dualblock.Error) as e:
+            s.plane_sheet(at="abc", normal=[0, 0, 1])
+        self.assertEqual(e.exception.kind, "usage")
+        with self.assertRaises(dualblock.Error) as e:
+            s.execute({"cmd": "check", "x": float("inf")})
+        self.assertIn("'check': the command is not JSON", str(e.exception))
         with self.assertRaises(dualblock.Error) as e:
             s.tet_vertices()
         self.assertIn("no model is loaded", str(e.exception))

@@ -32,9 +32,12 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
                                            options_.undo_depth)
                              : fmt::format("'{}': there is nothing to {}", cmd, cmd));
     if (auto ok = append_to_journal_file(command); !ok) return ok;
+    const std::uint32_t next_sheet_id = state_.next_sheet_id;
     to.push_back(std::move(state_));
     state_ = std::move(from.back());
     from.pop_back();
+    // Sheet ids are never reused: a script holding one from before the undo must not reach another sheet.
+    state_.next_sheet_id = std::max(state_.next_sheet_id, next_sheet_id);
     journal_.push_back(command);
     return Ok{};
   }

@@ -80,6 +80,21 @@ TEST(UndoRedo, UndoAllTheWayBackThenRedoAll) {
   EXPECT_EQ(without_timings(session.report()), full);
 }
 
+// An undone sheet's id is not given to the next sheet.
+TEST(UndoRedo, SheetIdsAreNotReusedAfterUndo) {
+  Session session;
+  const auto commands = cube_commands();
+  for (std::size_t i = 0; i < 3; ++i) ASSERT_TRUE(session.execute(commands[i], ".").ok());
+  ASSERT_TRUE(session.execute(json{{"cmd", "undo"}}, ".").ok());
+  ASSERT_TRUE(session.execute(commands[3], ".").ok());
+  ASSERT_EQ(session.sheets().size(), 1u);
+  EXPECT_EQ(session.sheets()[0].id, 2u);
+  ASSERT_TRUE(session.execute(json{{"cmd", "undo"}}, ".").ok());
+  ASSERT_TRUE(session.execute(json{{"cmd", "redo"}}, ".").ok());
+  ASSERT_TRUE(session.execute(commands[2], ".").ok());
+  EXPECT_EQ(session.sheets().back().id, 3u);
+}
+
 // A long session keeps the last undo_depth states, not all of them.
 TEST(UndoRedo, TheUndoHistoryKeepsTheLastDepthStates) {
   SessionOptions options;
