@@ -158,8 +158,14 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>(std
   svr.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;
     // The path may hold invalid UTF-8 (GET /%ff): replaced, never thrown on.
+    // httplib answers 400 itself to a POST or PUT without a Content-Length (curl -X POST without -d).
+    const bool no_length = res.status == 400 && (req.method == "POST" || req.method == "PUT") &&
+                           !req.has_header("Content-Length") && !req.has_header("Transfer-Encoding");
     const std::string message = res.status == 413   ? "request body over the size limit"
                                 : res.status == 404 ? fmt::format("not found: {}", req.path)
+                                : no_length         ? fmt::format("HTTP 400: a {} needs a body and its Content-Length "
+                                                                  "(send {{}} when there is nothing to say)",
+                                                                  req.method)
                                                     : fmt::format("HTTP {}", res.status);
     res.set_content(nlohmann::json{{"error", message}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
                     "application/json");

@@ -413,6 +413,25 @@ TEST(ServerRobustHttp, TraversalAndOversizedRequestsStayRefused) {
   EXPECT_EQ(res->status, 415);
 }
 
+// `curl -X POST URL` sends no Content-Length: httplib's own 400 says what is missing.
+TEST(ServerRobustHttp, APostWithoutABodyIsToldWhatIsMissing) {
+  Served s;
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = htons(static_cast<std::uint16_t>(s.port));
+  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  const std::string request = "POST /api/cancel HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n";
+  ASSERT_EQ(::send(fd, request.data(), request.size(), MSG_NOSIGNAL), static_cast<ssize_t>(request.size()));
+  std::string reply;
+  char buffer[4096];
+  for (ssize_t n; (n = ::recv(fd, buffer, sizeof buffer, 0)) > 0;) reply.append(buffer, static_cast<std::size_t>(n));
+  ::close(fd);
+  EXPECT_EQ(reply.rfind("HTTP/1.1 400", 0), 0u) << reply;
+  EXPECT_TRUE(contains(reply, "a POST needs a body and its Content-Length")) << reply;
+}
+
 // Row 12: clients sending a header byte every 0.5 s take threads, but never the last one.
 TEST(ServerRobustHttp, SlowClientsDoNotStarveThePool) {
   ServerOptions options;
