@@ -437,6 +437,26 @@ double cad_volume(const std::vector<int>& volume_tags) {
   return total;
 }
 
+// The CAD surfaces' area (OCC only; 0 when the kernel cannot say).
+double cad_surface_area() {
+  double total = 0;
+  try {
+    gmsh::vectorpair surfaces;
+    gmsh::model::getEntities(surfaces, 2);
+    for (const auto& [dim, tag] : surfaces) {
+      double mass = 0;
+      gmsh::model::occ::getMass(dim, tag, mass);
+      total += std::abs(mass);
+    }
+  } catch (...) {
+    return 0;
+  }
+  return total;
+}
+
+// Surface triangles of size h on `area` (equilateral: sqrt(3)/4 h^2 each).
+double expected_surface_triangles(double area, double size) { return area / (0.433 * size * size); }
+
 void set_meshing_options(const GmshLoadOptions& options, double size) {
   gmsh::option::setNumber("Mesh.Algorithm", 6);  // Frontal-Delaunay surfaces
   gmsh::option::setNumber("Mesh.Algorithm3D", options.algorithm3d);
@@ -740,8 +760,23 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
           gmsh::model::getBoundingBox(-1, -1, x0, y0, z0, x1, y1, z1);
           volume = (x1 - x0) * (y1 - y0) * (z1 - z0);
         }
-        size = options.size ? *options.size
-                            : size_for_target_tets(volume, options.target_tets.value_or(options.default_target_tets));
+        const std::size_t target = options.target_tets.value_or(options.default_target_tets);
+        size = options.size ? *options.size : size_for_target_tets(volume, target);
+        // A thin part: a size from its volume puts far more triangles on its surfaces than the tets
+        // asked for (a 0.001-thick plate at 3000 tets: 740k), and gmsh meshes for minutes.
+        const double area = options.size ? 0 : cad_surface_area();
+        session->take_messages();
+        const double kMaxTrianglesPerTet = 20;
+        if (area > 0 && expected_surface_triangles(area, size) > kMaxTrianglesPerTet * static_cast<double>(target)) {
+          const double raised = std::sqrt(area / (0.433 * kMaxTrianglesPerTet * static_cast<double>(target)));
+          const std::string warning = fmt::format(
+              "the part is thin for {} tets: the size {:.3g} from its volume would put about {:.3g} triangles on its "
+              "surfaces; the size is raised to {:.3g} (give --size, or more --tets, for tets across the thin parts)",
+              target, size, expected_surface_triangles(area, size), raised);
+          model.info.warnings.push_back(warning);
+          callbacks.message(LogLevel::warning, warning);
+          size = raised;
+        }
         // A tiny size would mesh for hours (or gmsh would quietly clamp it): refused with the count.
         const double expected = 4.7 * volume / (size * size * size);
         if (options.size && volume > 0 && !(expected <= static_cast<double>(kMaxTets)))
@@ -801,7 +836,7 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
     if (!built) return fail(built.error().message);
     model.info.flipped_tets = built->flipped_tets;
     model.info.unreferenced_vertices = built->unreferenced_vertices;
-    model.info.warnings = built->warnings;
+    model.info.warnings.insert(model.info.warnings.end(), built->warnings.begin(), built->warnings.end());
     model.mesh = std::move(built->mesh);
 
     std::vector<std::size_t> boundary_triangles, node_tags;

@@ -166,3 +166,20 @@ TEST(CadLoad, BuiltInKernelGeoIsScannedToo) {
   EXPECT_EQ(model->geometry.surfaces.size(), 6u);
   EXPECT_EQ(model->geometry.count_curves(CurveKind::sharp), 12u);
 }
+
+// A thin plate: the size from its volume would put 76k triangles on its surfaces for 1000 tets (a
+// 100 x 0.001 x 100 plate at 3000 tets meshed for over 5 minutes); the size is raised and said so.
+TEST(CadLoad, AThinPartGetsASizeItsSurfacesCanTake) {
+  dualblock::testing::TempDir dir;
+  const auto geo = dir.write("plate.geo", "SetFactory(\"OpenCASCADE\");\nBox(1) = {0, 0, 0, 10, 0.001, 10};\n");
+  LoadOptions options;
+  options.target_tets = 1000;
+  auto model = load_model(geo, options);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  ASSERT_EQ(model->info.warnings.size(), 1u);
+  EXPECT_EQ(model->info.warnings[0].rfind("the part is thin for 1000 tets: the size 0.0777 from its volume", 0), 0u)
+      << model->info.warnings[0];
+  EXPECT_NE(model->info.warnings[0].find("the size is raised to 0.152"), std::string::npos) << model->info.warnings[0];
+  // 20 triangles per tet asked for, at most, on the surfaces (200 units^2).
+  EXPECT_LE(model->mesh.num_boundary_faces(), 25000u);
+}
