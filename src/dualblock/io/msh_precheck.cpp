@@ -270,30 +270,6 @@ class Checker {
     need_end("$Nodes");
   }
 
-  // Version 4.0: blocks "entity dim type n", then n lines "tag node...".
-  void v40_elements() {
-    const std::uint64_t blocks = need_count("$Elements (entity blocks)"), total = need_count("$Elements (elements)");
-    bound(blocks, 8, "$Elements (entity blocks)");
-    bound(total, 4, "$Elements");
-    std::uint64_t seen = 0;
-    for (std::uint64_t b = 0; b < blocks; ++b) {
-      const std::string what = fmt::format("$Elements block {}", b + 1);
-      const std::uint64_t tag = need_count(what), dim = need_count(what), type = need_count(what), n = need_count(what);
-      const int per = nodes_of_type(type);
-      if (dim > 3) refuse(fmt::format("{}: dimension {} out of range", what, dim));
-      if (per == 0) refuse(fmt::format("{}: element type {} is not one dualblock reads (1-31)", what, type));
-      bound(n, 2 * (1 + per), fmt::format("{} (entity {}, type {})", what, tag, type));
-      if (n > total - seen) refuse(fmt::format("{}: its {} elements exceed the {} $Elements declares", what, n, total));
-      seen += n;
-      for (std::uint64_t e = 0; e < n; ++e) {
-        need_count(what + " (element tag)");
-        for (int k = 0; k < per; ++k) check_node_tag(need_count(what + " (node)"), what);
-      }
-    }
-    if (seen != total) refuse(fmt::format("$Elements: its blocks hold {} elements, not the {} it declares", seen, total));
-    need_end("$Elements");
-  }
-
   void v2_nodes() {
     const std::uint64_t n = need_count("$Nodes (nodes)");
     bound(n, binary_ ? 28 : 8, "$Nodes (nodes)");
@@ -350,15 +326,17 @@ class Checker {
   void elements() {
     if (version_ < 3) return v2_elements();
     if (binary_) return binary_elements();
-    if (!v41()) return v40_elements();
+    // 4.1 adds the smallest and largest tag to the header, and puts a block's dimension before its entity.
     const std::uint64_t blocks = need_count("$Elements (entity blocks)"), total = need_count("$Elements (elements)");
     bound(blocks, 8, "$Elements (entity blocks)");
     bound(total, 4, "$Elements");
-    need_count("$Elements (smallest tag)"), need_count("$Elements (largest tag)");
+    if (v41()) need_count("$Elements (smallest tag)"), need_count("$Elements (largest tag)");
     std::uint64_t seen = 0;
     for (std::uint64_t b = 0; b < blocks; ++b) {
       const std::string what = fmt::format("$Elements block {}", b + 1);
-      const std::uint64_t dim = need_count(what), tag = need_count(what), type = need_count(what), n = need_count(what);
+      std::uint64_t dim = need_count(what), tag = need_count(what);
+      if (!v41()) std::swap(dim, tag);
+      const std::uint64_t type = need_count(what), n = need_count(what);
       const int per = nodes_of_type(type);
       if (dim > 3) refuse(fmt::format("{}: dimension {} out of range", what, dim));
       if (per == 0) refuse(fmt::format("{}: element type {} is not one dualblock reads (1-31)", what, type));
