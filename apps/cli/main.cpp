@@ -308,6 +308,10 @@ int run_journal_command(const std::string& journal, const std::string& out_dir, 
       return report_error(input_error(fmt::format("--out {}: cannot create the folder: {}", out_dir,
                                                   ec ? ec.message() : std::string("a file of that name exists"))));
   }
+  // What exports killed before their rename left there (kill -9) goes first: the journal's exports
+  // land beside the journal, the report in --out.
+  remove_stale_temporaries(fs::path(journal).parent_path().empty() ? fs::path(".") : fs::path(journal).parent_path());
+  if (!out_dir.empty()) remove_stale_temporaries(out_dir);
   SessionOptions options = session_options(common);
   Session session(options);
   const JournalRunResult result = run_journal(session, journal);
@@ -521,6 +525,7 @@ int main(int argc, char** argv) {
       }
       const fs::path work = serve_options.work_dir.empty() ? fs::current_path() : serve_options.work_dir;
       if (journal_path.is_relative()) journal_path = work / journal_path;
+      remove_stale_temporaries(work);  // what exports killed before their rename left (kill -9)
       // A journal is never appended to another session's, and an unwritable one is told now, not at
       // the first command.
       if (fs::exists(journal_path))

@@ -1,5 +1,8 @@
 #pragma once
+#include <chrono>
+#include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string_view>
 
 #include "dualblock/core/error.h"
@@ -11,6 +14,21 @@ namespace dualblock {
 // it over `path` and fsyncs the folder: a reader never sees a half-written file, and a failure
 // (full disk, read-only folder) leaves neither `path` changed nor a temporary file. Errors name the path.
 Status write_file_atomically(const std::filesystem::path& path, std::string_view content);
+
+// An export killed before its rename (kill -9, power loss) leaves its temporary behind. This removes,
+// from `folder` only, the regular files named as write_file_atomically names them (".NAME.<12 hex
+// digits>.tmp") and the private folders of PrivateTempDir (".NAME.<12 hex digits>.tmpdir", holding
+// regular files only) that belong to this user and were last modified before `older_than`. It never
+// follows a symbolic link and leaves every other name, type and owner alone. Best effort: returns
+// how many entries it removed (0 for a folder it cannot read). Cost: one pass over the folder.
+std::size_t remove_stale_temporaries(const std::filesystem::path& folder,
+                                     std::chrono::system_clock::time_point older_than);
+// The same with `older_than` this process's start: no writer of this process can own those (none
+// when the start time is unknown). Run by every export on its folder and by `serve` and `run` at start.
+std::size_t remove_stale_temporaries(const std::filesystem::path& folder);
+
+// When this process started (from /proc; rounded down to the clock tick), if known.
+std::optional<std::chrono::system_clock::time_point> process_start_time();
 
 // A private folder (mode 0700, fresh random name) beside `path` for a writer that needs a file name
 // (CGNS/HDF5): nobody else can place a link in it. Removed with what it holds by the destructor.

@@ -272,15 +272,38 @@ int taken_port(int& fd) {
   return ntohs(addr.sin_port);
 }
 
-// Row 14: a serve that fails to start leaves no journal behind.
+// A stale temporary (".NAME.<12 hex>.tmp", older than the process) that a killed export left.
+fs::path plant_stale_temporary(const fs::path& folder) {
+  const fs::path p = folder / ".out.vtu.0123456789ab.tmp";
+  std::ofstream(p) << "partial";
+  const auto an_hour_ago = fs::file_time_type::clock::now() - std::chrono::hours(1);
+  fs::last_write_time(p, an_hour_ago);
+  return p;
+}
+
+// Row 14: a serve that fails to start leaves no journal behind. Whatever its end, serve and run
+// remove at start what killed exports left in their folders.
 TEST(CliRobust, FailedServeLeavesNoJournal) {
   TempDir dir;
+  const fs::path runs = dir.path() / "run";
+  fs::create_directories(runs / "out");
+  const fs::path stale_run = plant_stale_temporary(runs);
+  const fs::path stale_out = plant_stale_temporary(runs / "out");
+  const auto journal = dir.write("run/j.jsonl", "");
+  CliRun run = run_cli("run " + journal.string() + " --out " + (runs / "out").string());
+  EXPECT_FALSE(fs::exists(stale_run)) << run.output;
+  EXPECT_FALSE(fs::exists(stale_out)) << run.output;
+
+  const fs::path stale = plant_stale_temporary(dir.path());
+  dir.write("notes.txt", "keep");
   int fd = -1;
   const int port = taken_port(fd);
   ASSERT_GT(port, 0);
-  CliRun run = run_cli("serve --port " + std::to_string(port) + " --dir " + dir.path().string());
+  run = run_cli("serve --port " + std::to_string(port) + " --dir " + dir.path().string());
   ::close(fd);
   EXPECT_EQ(run.code, 3) << run.output;
+  EXPECT_FALSE(fs::exists(stale)) << run.output;
+  EXPECT_EQ(read_all(dir.path() / "notes.txt"), "keep");
   run = run_cli("serve " + (dir.path() / "missing.vtk").string() + " --port 0 --dir " + dir.path().string());
   EXPECT_EQ(run.code, 3) << run.output;
   int journals = 0;

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <csignal>
+#include <ctime>
+#include <fcntl.h>
 #include <fstream>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -93,6 +95,71 @@ TEST(AtomicWrite, AFailedAppendTruncatesBack) {
   // A journal that is no regular file is refused.
   fs::create_directory(dir.path() / "folder.jsonl");
   EXPECT_FALSE(append_line_synced(dir.path() / "folder.jsonl", "{}").ok());
+}
+
+// Sets the modification time of `p` itself (a link, not its target) to an hour ago.
+void make_old(const fs::path& p) {
+  timespec times[2];
+  ::clock_gettime(CLOCK_REALTIME, &times[0]);
+  times[0].tv_sec -= 3600;
+  times[1] = times[0];
+  ASSERT_EQ(::utimensat(AT_FDCWD, p.c_str(), times, AT_SYMLINK_NOFOLLOW), 0) << p;
+}
+
+// An export killed before its rename (kill -9) left its temporary: the next export into that folder
+// removes it, and nothing else: not a fresh one (another writer's), not another name, type or a link.
+TEST(AtomicWrite, StaleTemporariesOfKilledExportsAreRemoved) {
+  TempDir dir;
+  const auto outside = dir.write("outside.txt", "keep");
+  const fs::path work = dir.path() / "work";
+  fs::create_directory(work);
+  const auto file_of = [&](const std::string& name) {
+    std::ofstream(work / name) << "old";
+    make_old(work / name);
+  };
+  file_of(".out.vtk.0123456789ab.tmp");    // stale: removed
+  file_of(".out.vtk.tmp");                 // not our pattern: kept
+  file_of(".out.vtk.0123456789AB.tmp");    // upper-case hex: kept
+  file_of(".out.vtk.0123456789a.tmp");     // 11 digits: kept
+  file_of("out.vtk.0123456789ab.tmp");     // not hidden: kept
+  file_of("notes.txt");
+  std::ofstream(work / ".fresh.vtk.00000000000f.tmp") << "being written";  // newer than this process: kept
+  fs::create_symlink(outside, work / ".link.vtk.0123456789ab.tmp");
+  make_old(work / ".link.vtk.0123456789ab.tmp");
+  fs::create_directory(work / ".folder.vtk.0123456789ab.tmp");  // a folder of a file's name: kept
+  make_old(work / ".folder.vtk.0123456789ab.tmp");
+  // A CGNS/Exodus private folder holding its old file: removed; one holding a link: kept.
+  const fs::path stale_dir = work / ".out.cgns.00112233aabb.tmpdir";
+  const fs::path linked_dir = work / ".out.exo.00112233aabb.tmpdir";
+  for (const fs::path& d : {stale_dir, linked_dir}) {
+    ASSERT_EQ(::mkdir(d.c_str(), 0700), 0);
+    std::ofstream(d / "mesh.cgns") << "old";
+    make_old(d / "mesh.cgns");
+  }
+  fs::create_symlink(outside, linked_dir / "link");
+  make_old(linked_dir / "link");
+  make_old(stale_dir);
+  make_old(linked_dir);
+
+  ASSERT_TRUE(write_file_atomically(work / "out.vtk", "new").ok());
+  EXPECT_EQ(read_all(work / "out.vtk"), "new");
+  EXPECT_FALSE(fs::exists(fs::symlink_status(work / ".out.vtk.0123456789ab.tmp")));
+  EXPECT_FALSE(fs::exists(fs::symlink_status(stale_dir)));
+  for (const char* kept : {".out.vtk.tmp", ".out.vtk.0123456789AB.tmp", ".out.vtk.0123456789a.tmp",
+                           "out.vtk.0123456789ab.tmp", "notes.txt", ".fresh.vtk.00000000000f.tmp"})
+    EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(work / kept))) << kept;
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(work / ".link.vtk.0123456789ab.tmp")));
+  EXPECT_TRUE(fs::is_directory(fs::symlink_status(work / ".folder.vtk.0123456789ab.tmp")));
+  EXPECT_TRUE(fs::is_regular_file(linked_dir / "mesh.cgns"));
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(linked_dir / "link")));
+  EXPECT_EQ(read_all(outside), "keep");
+  EXPECT_EQ(entries(work), 10u);  // the 9 kept (the linked folder among them) and out.vtk
+  // A second export finds nothing more to remove.
+  EXPECT_EQ(remove_stale_temporaries(work), 0u);
+  // The start of this process is known and in the past.
+  const auto start = process_start_time();
+  ASSERT_TRUE(start.has_value());
+  EXPECT_LE(*start, std::chrono::system_clock::now());
 }
 
 TEST(InputFiles, NonRegularFilesAreRefusedWithoutReading) {
