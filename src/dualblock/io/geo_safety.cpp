@@ -18,6 +18,7 @@
 
 #include <fmt/format.h>
 
+#include "dualblock/io/gmsh_session.h"
 #include "dualblock/io/msh_precheck.h"
 #include "dualblock/io/text_scanner.h"
 
@@ -216,7 +217,7 @@ Status check_msh_header(const fs::path& file) {
   return check_msh_file_counts(file);
 }
 
-Status dry_run_geo(const fs::path& file, double seconds) {
+Status dry_run_geo(const fs::path& file, double seconds, const Callbacks& callbacks) {
   const pid_t child = ::fork();
   if (child < 0) return Ok{};  // no child: the merge runs without a limit
   if (child == 0) {
@@ -236,7 +237,9 @@ Status dry_run_geo(const fs::path& file, double seconds) {
     }
     ::_exit(code);
   }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  const auto started = std::chrono::steady_clock::now();
+  const auto deadline = started + std::chrono::duration<double>(seconds);
+  auto next_report = started + std::chrono::milliseconds(100);
   int status = 0;
   for (;;) {
     const pid_t done = ::waitpid(child, &status, WNOHANG);
@@ -248,7 +251,20 @@ Status dry_run_geo(const fs::path& file, double seconds) {
       return Ok{};
     }
     if (done < 0 && errno != EINTR) return Ok{};
-    if (std::chrono::steady_clock::now() >= deadline) break;
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) break;
+    if (now >= next_report) {
+      next_report = now + std::chrono::milliseconds(100);
+      try {
+        callbacks.report_progress("read", -1);
+      } catch (...) {
+        // A cancel: the child goes first, and is reaped, whatever the callback threw.
+        const std::string why = describe_current_exception();
+        ::kill(child, SIGKILL);
+        ::waitpid(child, &status, 0);
+        return input_error(fmt::format("{}: stopped while gmsh was reading it ({}); nothing changed", file.string(), why));
+      }
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   ::kill(child, SIGKILL);

@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "dualblock/core/error.h"
+#include "dualblock/core/log.h"
 
 namespace dualblock {
 
@@ -26,6 +27,9 @@ Status check_msh_header(const std::filesystem::path& file);
 // and so does a child that crashed (gmsh 4.8 aborts on some corrupt .msh files). A child that fails
 // otherwise is no error here: the caller's own merge reports gmsh's message. Used for .geo scripts
 // (endless loops) and .msh files; costs one extra parse.
-Status dry_run_geo(const std::filesystem::path& file, double seconds);
+// While it waits it reports progress ("read", fraction unknown) every 0.1 s after the first 0.1 s: a
+// progress callback that throws (the server's cancel) kills the child, and the error says the
+// parse was stopped and why ("cancelled").
+Status dry_run_geo(const std::filesystem::path& file, double seconds, const Callbacks& callbacks = {});
 
 }  // namespace dualblock

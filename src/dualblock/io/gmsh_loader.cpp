@@ -733,7 +733,8 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
     } else {
       // A script that never ends, or a .msh that crashes gmsh, stops in a child process, not here.
       if (((ext == ".geo" && !options.trust_geo) || ext == ".msh") && options.geo_time_limit_s > 0)
-        if (auto ok = dry_run_geo(path, options.geo_time_limit_s); !ok) return fail(ok.error().message.substr(file.size() + 2));
+        if (auto ok = dry_run_geo(path, options.geo_time_limit_s, callbacks); !ok)
+          return fail(ok.error().message.substr(file.size() + 2));
       // merge, not open: open would clear the other models (kept for CAD projection).
       gmsh::merge(file);
     }

@@ -308,6 +308,30 @@ TEST(ServerRobust, ALongCommandCanBeCancelled) {
   EXPECT_EQ(post(api, "/api/check").status, 200);  // and the next one runs
 }
 
+// A .geo that never ends is parsed in a child process first: a cancel kills the child at once
+// (not at the 60 s time limit) and the load fails as cancelled.
+TEST(ServerRobust, ACancelStopsAGeoParse) {
+  TempDir dir;
+  dir.write("loop.geo", "SetFactory(\"OpenCASCADE\");\nFor i In {0:1e15}\n  x = i;\nEndFor\n");
+  Api api({dir.path()});
+  ApiResponse slow;
+  const auto start = Clock::now();
+  std::thread worker([&] { slow = post(api, "/api/load", {{"path", "loop.geo"}}); });
+  while (!json::parse(get(api, "/api/progress").body)["busy"]) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the child is parsing by now
+  const auto cancel = post(api, "/api/cancel");
+  worker.join();
+  EXPECT_EQ(cancel.status, 200) << cancel.body;
+  EXPECT_LT(seconds_since(start), 30.0);
+  EXPECT_EQ(slow.status, 409) << slow.body;
+  EXPECT_TRUE(contains(error_of(slow), "loop.geo: stopped while gmsh was reading it (cancelled)")) << slow.body;
+  EXPECT_EQ(json::parse(slow.body)["cancelled"], true) << slow.body;
+  const json state = json::parse(get(api, "/api/state").body);
+  EXPECT_FALSE(state["model"]);
+  EXPECT_EQ(state["journal_length"], 0);
+  EXPECT_EQ(json::parse(get(api, "/api/progress").body)["busy"], false);
+}
+
 // ---------- over HTTP ----------
 
 struct Served {
