@@ -106,6 +106,8 @@ struct CommonOptions {
   double geo_time_limit_s = 60;     // --geo-time-limit
   std::string optimise = "gmsh";    // --optimise: tet optimisation after gmsh meshes CAD
   bool no_heal = false;             // --no-heal: keep CAD defects as read
+  std::optional<std::size_t> replay_tets;  // run --tets: every load meshes with this many tets
+  std::optional<double> replay_tets_scale;  // run --tets-scale: every load's tets times this
 };
 
 // The session's options for one CLI command: progress, and how models load.
@@ -119,6 +121,8 @@ SessionOptions session_options(const CommonOptions& common) {
                           : common.optimise == "extra" ? TetOptimiser::extra
                                                        : TetOptimiser::gmsh;
   options.load.heal = !common.no_heal;
+  options.load_tets = common.replay_tets;
+  options.load_tets_scale = common.replay_tets_scale;
   return options;
 }
 
@@ -455,6 +459,13 @@ int main(int argc, char** argv) {
   run->add_option("JOURNAL", journal, "Journal file (.jsonl)")->required();
   run->add_option("--out", out_dir, "Folder for report.json and exports");
   run->add_flag("--json", common.json, "Print the report as JSON");
+  auto* run_tets = run->add_option("--tets", common.replay_tets,
+                                   "Mesh every model the journal loads with this many tets (the journal's own count otherwise)")
+                       ->check(tets_range);
+  run->add_option("--tets-scale", common.replay_tets_scale,
+                  "Mesh every model the journal loads with its count (or the count its size gives) times this")
+      ->check(kFinite & CLI::Range(0.01, 100.0))
+      ->excludes(run_tets);
 
   std::string demo_out = "dualblock-demo";
   auto* demo = app.add_subcommand("demo", "Run the pipeline on the embedded default part");

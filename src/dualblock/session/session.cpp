@@ -97,6 +97,16 @@ Status Session::load(const nlohmann::json& command, const std::filesystem::path&
     options.size = command.at("size").get<double>();
     options.target_tets.reset();
   }
+  if (options_.load_tets) {
+    options.target_tets = *options_.load_tets;
+    options.size.reset();
+  } else if (options_.load_tets_scale) {
+    const double scale = *options_.load_tets_scale;
+    // Tets go as size^-3, so a size scales by scale^(-1/3).
+    if (options.size) *options.size /= std::cbrt(scale);
+    else options.target_tets = static_cast<std::size_t>(std::llround(
+             scale * static_cast<double>(options.target_tets.value_or(options.default_target_tets))));
+  }
   if (command.contains("trust_geo")) {
     options.trust_geo = command.at("trust_geo").get<bool>();
     if (options.trust_geo && !options_.commands_may_trust_geo && !options_.load.trust_geo)

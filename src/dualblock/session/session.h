@@ -100,6 +100,11 @@ struct SessionOptions {
   // Whether a command's own "trust_geo": true is honoured. A journal is a file like a .geo: the CLI
   // and the server honour it only under --trust-geo; a program calling the library decides itself.
   bool commands_may_trust_geo = true;
+  // Replaying a journal at another resolution (`dualblock run --tets/--tets-scale`): every "load"
+  // meshes with `load_tets` tets, or its own count (or the count its size gives) times
+  // `load_tets_scale`. The commands recorded stay the journal's.
+  std::optional<std::size_t> load_tets;
+  std::optional<double> load_tets_scale;
 };
 
 // Everything a command can change. Stages are shared and immutable, so a snapshot (for undo) is

@@ -103,7 +103,8 @@ Expected<DualSheet> trace_sheet_snapped(const TetMesh& mesh, const FrameField& f
   SheetSnap snap;
   snap.radius = radius;
   snap.picked = point;
-  snap.step = std::max(mean_edge_length(mesh, pick->start_tet) / 2, radius / 32);
+  // A quarter edge: closing windows narrower than an edge (a sheet threading between two lines) are seen.
+  snap.step = std::max(mean_edge_length(mesh, pick->start_tet) / 4, radius / 64);
   snap.tried = 1;
   if (pick->status == SheetStatus::closed) {
     snap.offset = 0.0;

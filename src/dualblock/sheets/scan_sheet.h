@@ -50,7 +50,7 @@ Expected<SheetScan> scan_sheet(const TetMesh& mesh, const FrameField& field, con
                                const ScanOptions& scan, const SheetOptions& options = {});
 
 // The sheet of the closing offset nearest to the pick within `radius` along its axis, trying 0, +s, -s,
-// +2s, -2s, ... with s = max(h / 2, radius / 32) (h: the picked tet's mean edge length), so at most 65
+// +2s, -2s, ... with s = max(h / 4, radius / 64) (h: the picked tet's mean edge length), so at most 129
 // traces. DualSheet::snap records what was tried and taken; when no offset closes, the pick's own
 // (stopped) sheet is returned with a warning. Errors: as trace_sheet at the pick; a radius not finite
 // and positive.

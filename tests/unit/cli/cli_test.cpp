@@ -146,6 +146,29 @@ CliRun run_cli_stdout(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
 }
 
+// `run --tets N` / `--tets-scale F` replay a journal on another mesh of its model.
+TEST(Cli, RunMeshesAtTheTetsAskedInsteadOfTheJournals) {
+  dualblock::testing::TempDir dir;
+  dir.write("cube.geo", "SetFactory(\"OpenCASCADE\");\nBox(1) = {0,0,0,1,1,1};\n");
+  const auto journal = dir.write("j.jsonl", "{\"cmd\":\"load\",\"path\":\"cube.geo\",\"tets\":2000}\n");
+  const auto tets_of = [](const std::string& json_text) {
+    return nlohmann::json::parse(json_text).at("mesh").at("tets").get<double>();
+  };
+  const CliRun plain = run_cli_stdout("run " + journal.string() + " --json");
+  ASSERT_EQ(plain.code, 0) << plain.output;
+  const CliRun scaled = run_cli_stdout("run " + journal.string() + " --json --tets-scale 4");
+  ASSERT_EQ(scaled.code, 0) << scaled.output;
+  const CliRun fixed = run_cli_stdout("run " + journal.string() + " --json --tets 500");
+  ASSERT_EQ(fixed.code, 0) << fixed.output;
+  const double base = tets_of(plain.output);
+  EXPECT_GT(tets_of(scaled.output), 3 * base);
+  EXPECT_LT(tets_of(scaled.output), 5 * base);
+  EXPECT_LT(tets_of(fixed.output), 0.5 * base);
+  EXPECT_EQ(run_cli("run " + journal.string() + " --tets 10 --tets-scale 2").code, 2);
+  EXPECT_EQ(run_cli("run " + journal.string() + " --tets-scale nan").code, 2);
+  EXPECT_EQ(run_cli("run " + journal.string() + " --tets-scale 0").code, 2);
+}
+
 // A failed command is in the report itself: error {line, command, message}, printed and written.
 TEST(Cli, RunJsonReportsTheError) {
   dualblock::testing::TempDir dir;

@@ -3,6 +3,8 @@
 // (without its own hex and export lines) and meshed at several resolutions.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <fstream>
 #include <set>
 
@@ -39,13 +41,36 @@ bool replay(Session& session, const std::filesystem::path& journal) {
   return true;
 }
 
+// The "tets" of the journal's load line.
+double journal_load_tets(const std::filesystem::path& journal) {
+  std::ifstream in(journal);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    const json command = json::parse(line);
+    if (command.at("cmd") == "load") return command.at("tets").get<double>();
+  }
+  ADD_FAILURE() << journal << " has no load line";
+  return 0;
+}
+
 // Meshes at each resolution: 0 inverted hexes by VTK's Verdict (and the same count in the report),
 // boundary nodes on the geometry. Where find_flat_block_angles names blocks (no valid mesh exists at
 // every resolution), the resolutions in `fine` may keep inverted hexes, but only in those blocks
 // (the report's per-hex values say which, VTK's count agreeing).
-void expect_valid(const std::filesystem::path& journal, const std::vector<json>& resolutions, const std::vector<json>& fine = {}) {
-  Session session;
+// `tets_scale` replays the journal on a mesh with that many times its tets (`dualblock run --tets-scale`).
+void expect_valid(const std::filesystem::path& journal, const std::vector<json>& resolutions, const std::vector<json>& fine = {},
+                  std::optional<double> tets_scale = {}) {
+  SessionOptions options;
+  options.load_tets_scale = tets_scale;
+  Session session(options);
   if (!replay(session, journal)) GTEST_SKIP() << "the model of " << journal << " is not there";
+  if (tets_scale) {
+    // The mesh has about scale times the journal's tets (gmsh's count is within 20% of the target).
+    const double asked = *tets_scale * journal_load_tets(journal);
+    const double got = static_cast<double>(session.model()->mesh.num_tets());
+    EXPECT_GT(got, 0.8 * asked) << journal;
+    EXPECT_LT(got, 1.25 * asked) << journal;
+  }
   if (session.blocks() == nullptr && !session.execute(json{{"cmd", "blocks"}}, journal.parent_path()).ok())
     GTEST_SKIP() << journal << ": blocks refuses its zones, no hex mesh";
   ASSERT_NE(session.blocks(), nullptr);
@@ -80,7 +105,8 @@ void expect_valid(const std::filesystem::path& journal, const std::vector<json>&
         folded.insert(std::to_string(hex.mesh.hex_block[h]));
     std::string folded_text;
     for (const auto& b : folded) folded_text += (folded_text.empty() ? "" : ",") + b;
-    const std::string context = journal.filename().string() + " " + resolution.dump() + ": " + std::to_string(hex.mesh.hexes.size()) +
+    const std::string context = journal.filename().string() + (tets_scale ? fmt::format(" at {:g}x tets", *tets_scale) : "") +
+                                " " + resolution.dump() + ": " + std::to_string(session.model()->mesh.num_tets()) + " tets, " + std::to_string(hex.mesh.hexes.size()) +
                                 " hexes, min quality " + keys.at("min_sj") + ", inverted " + keys.at("inverted") +
                                 " in blocks " + folded_text;
     EXPECT_EQ(std::stoul(keys.at("inverted")), hex.quality.inverted) << context;
@@ -91,6 +117,7 @@ void expect_valid(const std::filesystem::path& journal, const std::vector<json>&
       for (const auto& b : folded) EXPECT_TRUE(flat_blocks.count(b)) << context << ": block " << b;
     }
     std::cout << "[ quality  ] " << context << "\n";
+
   };
   for (const json& r : resolutions) mesh_at(r, false);
   for (const json& r : fine) mesh_at(r, true);
@@ -121,5 +148,34 @@ TEST(HexJournalsValidity, MamboS7) {
 TEST(HexJournalsValidity, MamboS40) { expect_valid(kE2e / "mambo" / "S40.jsonl", kCoarseAndCells8); }
 TEST(HexJournalsValidity, MamboI11oS1) { expect_valid(kE2e / "mambo" / "i11o_s1.jsonl", kCoarseAndCells8); }
 TEST(HexJournalsValidity, MamboI18oS22) { expect_valid(kE2e / "mambo" / "i18o_s22.jsonl", kCoarseAndCells8); }
+
+// Journal stability: each journal that blocks, replayed at half and twice its tets, still gives a
+// valid, conforming structure (replay and `blocks` succeed) and a hex mesh at cells 8 with 0 inverted
+// hexes by Verdict. i11o_s1 (both) and i18o_s22 (half) do not: docs/mambo.md says why.
+const std::vector<json> kCells8 = {json{{"cells", 8}}};
+const std::filesystem::path kDemo = std::filesystem::path(DUALBLOCK_TEST_DATA_DIR) / ".." / ".." / "data" / "demo" / "demo.jsonl";
+
+class JournalAtTetScale : public ::testing::TestWithParam<std::tuple<std::string, double>> {};
+
+TEST_P(JournalAtTetScale, StaysValidWithNoInvertedHex) {
+  const auto& [journal, scale] = GetParam();
+  const std::filesystem::path path = journal == "demo" ? kDemo : kE2e / (journal + ".jsonl");
+  expect_valid(path, kCells8, {}, scale);
+}
+
+std::string scale_name(const ::testing::TestParamInfo<JournalAtTetScale::ParamType>& info) {
+  std::string name = std::get<0>(info.param) + (std::get<1>(info.param) < 1 ? "_half" : "_double");
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(HalfAndDouble, JournalAtTetScale,
+                         ::testing::Combine(::testing::Values("cube_3_sheets", "cube_6_sheets", "cylinder_ogrid",
+                                                              "l_block_5_sheets", "rounded_cube_ogrid", "demo", "mambo/S7"),
+                                            ::testing::Values(0.5, 2.0)),
+                         scale_name);
+INSTANTIATE_TEST_SUITE_P(DoubleOnly, JournalAtTetScale,
+                         ::testing::Combine(::testing::Values("mambo/i18o_s22"), ::testing::Values(2.0)), scale_name);
 
 }  // namespace
