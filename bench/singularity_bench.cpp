@@ -3,12 +3,14 @@
 // spurious_*): short loops, short lines, boundary stubs, point pairs joined by 1-2 tets. "all" counts
 // every feature, "kept" the ones left when the spurious ones are set aside (what sheets and zones see).
 // Usage: bench_singularities [--tets N] [--tau T]... [MODEL...]   (default: every shared model, 30000
-// tets, tau 1 4 16). Prints one line per model and tau.
+// tets, tau 1 4 16). Prints one line per model and tau, ending with the kept lines by valence (the
+// topology compared across tet counts for issue 17's field stability).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -25,7 +27,14 @@ struct Counts {
   std::size_t lines = 0, points = 0, boundary_points = 0, loops = 0, short_lines = 0, short_loops = 0, stubs = 0,
               valence0 = 0, pairs = 0, spurious_lines = 0, spurious_points = 0;
   std::size_t kept_lines = 0, kept_points = 0, kept_loops = 0, kept_short = 0;
+  std::map<int, std::size_t> kept_by_valence;  // the kept graph's topology, compared across tet counts
 };
+
+std::string valence_text(const Counts& c) {
+  std::string text;
+  for (const auto& [valence, n] : c.kept_by_valence) text += (text.empty() ? "" : " ") + std::to_string(n) + "xv" + std::to_string(valence);
+  return text.empty() ? "-" : text;
+}
 
 Counts count(const SingularityGraph& g) {
   Counts c;
@@ -49,6 +58,7 @@ Counts count(const SingularityGraph& g) {
     c.spurious_lines += l.spurious;
     if (!l.spurious) {
       ++c.kept_lines;
+      ++c.kept_by_valence[l.valence];
       c.kept_loops += loop;
       c.kept_short += is_short;
     }
@@ -86,6 +96,7 @@ int main(int argc, char** argv) {
   std::printf("%-26s %7s %4s | %5s %4s %4s %5s %6s %6s %5s %4s %5s | %5s %5s | %5s %5s %5s %5s | %6s\n", "model", "tets", "tau",
               "lines", "pts", "bpts", "loops", "short", "sloops", "stubs", "v0", "pairs", "spurL", "spurP", "keptL", "keptP",
               "keptO", "kShrt", "secs");
+  std::printf("  (then the kept lines by valence: N x vV)\n");
   for (const std::string& path : models) {
     LoadOptions load;
     load.target_tets = tets;
@@ -105,10 +116,10 @@ int main(int argc, char** argv) {
       }
       const Counts c = count(detect_singularities(model->mesh, field->field));
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::printf("%-26s %7zu %4g | %5zu %4zu %4zu %5zu %6zu %6zu %5zu %4zu %5zu | %5zu %5zu | %5zu %5zu %5zu %5zu | %6.1f\n",
+      std::printf("%-26s %7zu %4g | %5zu %4zu %4zu %5zu %6zu %6zu %5zu %4zu %5zu | %5zu %5zu | %5zu %5zu %5zu %5zu | %6.1f  %s\n",
                   fs::path(path).filename().c_str(), model->mesh.num_tets(), tau, c.lines, c.points, c.boundary_points,
                   c.loops, c.short_lines, c.short_loops, c.stubs, c.valence0, c.pairs, c.spurious_lines, c.spurious_points,
-                  c.kept_lines, c.kept_points, c.kept_loops, c.kept_short, secs);
+                  c.kept_lines, c.kept_points, c.kept_loops, c.kept_short, secs, valence_text(c).c_str());
       std::fflush(stdout);
     }
   }

@@ -22,7 +22,7 @@ enum class LinearSolver { conjugate_gradient, cholmod };
 struct FrameFieldOptions {
   int max_iterations = 100;         // MBO iterations at most
   double tolerance = 1e-5;          // stop when |E_k - E_{k-1}| / E_{k-1} < tolerance
-  double tau_factor = 1.0;          // MBO diffusion time tau = tau_factor * (mean edge length)^2
+  double tau_factor = 16.0;  // MBO diffusion time tau = tau_factor * (mean edge length)^2 (docs/mambo.md: why 16)
   EdgeWeights weights = EdgeWeights::uniform;
   int threads = 0;                  // 0: TBB's default; results do not depend on it
   // Also stop after this many MBO iterations in a row without a new lowest energy (MBO may cycle);

@@ -58,9 +58,9 @@ TEST_F(Scan, TracesThePickAtEveryOffsetAlongItsAxis) {
       if (stop.at("reason") != "singular_line") continue;
       by_line = true;
       EXPECT_LT(stop.at("line").get<std::size_t>(), 4u);
-      // Where: on one of the four lines, r ~8.
+      // Where: on one of the four lines, r 5.5-9 (tau 16 draws them in from r ~8 at tau 1).
       const double r = std::hypot(stop.at("at")[0].get<double>(), stop.at("at")[1].get<double>());
-      EXPECT_GT(r, 6.0) << stop.dump();
+      EXPECT_GT(r, 5.5) << stop.dump();
       EXPECT_LT(r, 9.5) << stop.dump();
     }
     stopped_by_lines += by_line;
@@ -151,7 +151,7 @@ TEST_F(Scan, APickReportsTheFrameAxesAndTheFieldItsTau) {
   // The other two axes lie across the cylinder's (within a few degrees of horizontal).
   for (int i : {1, 2}) EXPECT_GT(axes[i].at("angles_deg")[2].get<double>(), 85.0);
   ASSERT_TRUE(run({{"cmd", "undo"}}).ok());
-  EXPECT_DOUBLE_EQ(r.at("frame").at("tau").get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(r.at("frame").at("tau").get<double>(), 16.0);  // the default
   EXPECT_EQ(r.at("singularity").at("lines_spurious"), 0);
   EXPECT_EQ(r.at("singularity").at("points_spurious"), 0);
   for (const json& line : r.at("singularity").at("line_list")) {
