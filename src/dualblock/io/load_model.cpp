@@ -11,6 +11,7 @@
 #include "dualblock/io/medit_reader.h"
 #include "dualblock/io/text_scanner.h"
 #include "dualblock/io/vtk_reader.h"
+#include "dualblock/mesh/wall_thickness.h"
 
 namespace dualblock {
 
@@ -91,7 +92,9 @@ Expected<Model> load_raw(const std::string& file, RawTetMesh raw, const LoadOpti
 
 }  // namespace
 
-Expected<Model> load_model(const std::filesystem::path& path, const LoadOptions& options, const Callbacks& callbacks) {
+namespace {
+
+Expected<Model> read_model(const std::filesystem::path& path, const LoadOptions& options, const Callbacks& callbacks) {
   const auto start = std::chrono::steady_clock::now();
   const std::string file = path.string();
   const std::string ext = lower_extension(path);
@@ -118,6 +121,31 @@ Expected<Model> load_model(const std::filesystem::path& path, const LoadOptions&
   auto model = load_raw(file, std::move(*raw), options, format);
   if (model) model->info.read_seconds = read_seconds;
   if (model) model->info.load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return model;
+}
+
+// The walls with too few tets across: where no sheet fits between two surfaces.
+void measure_walls(Model& model) {
+  const WallThickness walls = measure_wall_thickness(model.mesh);
+  WallInfo& info = model.info.walls;
+  info.thinnest = walls.thinnest;
+  info.fewest_tets = walls.fewest;
+  info.thin_area_fraction = walls.thin_area_fraction;
+  if (walls.fewest && walls.thin_area_fraction > kThinWallWarnFraction) {
+    const WallSample& w = *walls.fewest;
+    model.info.warnings.push_back(fmt::format(
+        "walls with fewer than 2 tets across cover {:.1f}% of the boundary (e.g. {:.3g} thick with {} tets across at "
+        "({:.4g}, {:.4g}, {:.4g})): no sheet fits between their surfaces there; load with more tets or a size of at "
+        "most {:.3g} (3 tets across)",
+        100 * walls.thin_area_fraction, w.thickness, w.tets_across, w.at[0], w.at[1], w.at[2], w.thickness / 3));
+  }
+}
+
+}  // namespace
+
+Expected<Model> load_model(const std::filesystem::path& path, const LoadOptions& options, const Callbacks& callbacks) {
+  auto model = read_model(path, options, callbacks);
+  if (model) measure_walls(*model);
   return model;
 }
 

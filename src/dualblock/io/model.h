@@ -10,6 +10,7 @@
 #include "dualblock/core/vec3.h"
 #include "dualblock/geometry/geometry_model.h"
 #include "dualblock/mesh/tet_mesh.h"
+#include "dualblock/mesh/wall_thickness.h"
 
 namespace dualblock {
 
@@ -41,6 +42,16 @@ struct CadHealInfo {
   std::string message;   // why not, or what changed
 };
 
+// How thick the part is where it is thinnest (mesh/wall_thickness.h), measured on the mesh used.
+struct WallInfo {
+  std::optional<WallSample> thinnest;
+  std::optional<WallSample> fewest_tets;
+  double thin_area_fraction = 0;  // of the boundary, walls with fewer than 2 tets across
+};
+// Above this fraction of the boundary with walls under 2 tets across, the load warns (a wedge's tip
+// alone stays below it).
+inline constexpr double kThinWallWarnFraction = 0.01;
+
 struct LoadInfo {
   std::string path;
   std::string format;             // "step", "geo", "msh", "vtk", "medit", ...
@@ -59,6 +70,7 @@ struct LoadInfo {
   // Tet shapes (mesh/tet_shape.h) of the mesh used: smallest, and slivers below 1e-3.
   double min_tet_shape = 1;
   std::size_t sliver_tets = 0;
+  WallInfo walls;
 };
 
 struct Model {

@@ -90,6 +90,18 @@ std::string format_geometry_entities(const nlohmann::json& e) {
   return out;
 }
 
+// mesh.walls: the thinnest wall and the one with the fewest tets across (mesh/wall_thickness.h).
+static nlohmann::json walls_json(const WallInfo& walls) {
+  const auto sample = [](const std::optional<WallSample>& w) {
+    if (!w) return nlohmann::json();
+    return nlohmann::json{{"thickness", w->thickness}, {"tets_across", w->tets_across}, {"at", {w->at[0], w->at[1], w->at[2]}},
+                {"face", w->face.value}};
+  };
+  return {{"thinnest", sample(walls.thinnest)},
+          {"fewest_tets", sample(walls.fewest_tets)},
+          {"thin_area_fraction", walls.thin_area_fraction}};
+}
+
 nlohmann::json model_report(const Model& model) {
   using nlohmann::json;
   const TetMesh& mesh = model.mesh;
@@ -108,7 +120,8 @@ nlohmann::json model_report(const Model& model) {
                {"unreferenced_vertices", model.info.unreferenced_vertices},
                {"ignored_cells", model.info.ignored_cells},
                {"min_shape", model.info.min_tet_shape},
-               {"slivers", model.info.sliver_tets}};
+               {"slivers", model.info.sliver_tets},
+               {"walls", walls_json(model.info.walls)}};
   r["geometry"] = {{"source", geo.source},
                    {"vertices", geo.vertices.size()},
                    {"corners", corners},
