@@ -21,6 +21,8 @@
 #include "dualblock/io/gmsh_session.h"
 #include "dualblock/io/text_scanner.h"
 #include "dualblock/mesh/tet_shape.h"
+#include "dualblock/mesh/wall_size_field.h"
+#include "dualblock/mesh/wall_thickness.h"
 
 namespace dualblock {
 
@@ -477,6 +479,54 @@ void set_meshing_options(const GmshLoadOptions& options, double size) {
 }
 
 
+// Meshes the part again, in the current gmsh model, when walls under 2 edge lengths thick cover
+// over kThinWallWarnFraction of its boundary: a third of their thickness across them, graded to
+// `size` away from them. Not when the estimate of the tets it adds is over thin_wall_max_growth
+// times the mesh's: then only a message.
+struct ThinWallRemesh {
+  bool remeshed = false;
+  double smallest_size = 0;
+  std::string message;
+};
+
+ThinWallRemesh remesh_thin_walls(const TetMesh& mesh, double size, const GmshLoadOptions& options, const Callbacks& callbacks) {
+  ThinWallRemesh out;
+  const WallThickness walls = measure_wall_thickness(mesh);
+  if (!walls.fewest || !(walls.thin_area_fraction > kThinWallWarnFraction)) return out;
+  const WallSizeField field = thin_wall_size_field(mesh, walls, WallThicknessOptions{}.thin_edges_across, size);
+  if (field.empty()) return out;
+  const double tets = static_cast<double>(mesh.num_tets());
+  if (field.estimated_extra_tets() > options.thin_wall_max_growth * tets) {
+    out.message = fmt::format(
+        "walls under 2 edge lengths thick cover {:.1f}% of the boundary; meshing them 3 edges across would add "
+        "about {:.3g} tets to {:.0f}, so they are kept as they are (give a size of at most {:.3g} to mesh them)",
+        100 * walls.thin_area_fraction, field.estimated_extra_tets(), tets, field.smallest());
+    return out;
+  }
+  callbacks.report_progress("mesh thin walls", 0.0);
+  gmsh::model::mesh::clear();
+  gmsh::option::setNumber("Mesh.MeshSizeMin", field.smallest());
+  gmsh::model::mesh::setSizeCallback([&field](int, int, double x, double y, double z) { return field.size_at({x, y, z}); });
+  try {
+    gmsh::model::mesh::generate(3);
+  } catch (...) {
+    gmsh::model::mesh::setSizeCallback(nullptr);
+    gmsh::option::setNumber("Mesh.MeshSizeMin", size);
+    throw;
+  }
+  gmsh::model::mesh::setSizeCallback(nullptr);
+  gmsh::option::setNumber("Mesh.MeshSizeMin", size);
+  callbacks.report_progress("mesh thin walls", 1.0);
+  out.remeshed = true;
+  out.smallest_size = field.smallest();
+  out.message = fmt::format(
+      "walls under 2 edge lengths thick covered {:.1f}% of the boundary ({:.3g} thick, {:.2g} edges across, at ({:.4g}, "
+      "{:.4g}, {:.4g})): meshed again with size {:.3g} across them (mesh.walls has the result)",
+      100 * walls.thin_area_fraction, walls.fewest->thickness, walls.fewest->edges_across, walls.fewest->at[0],
+      walls.fewest->at[1], walls.fewest->at[2], field.smallest());
+  return out;
+}
+
 // Where a flat tet lies in the CAD: the entities its nodes are on, by dense id and tag.
 std::string flat_tet_entities(const Extracted& ex, const std::array<std::uint32_t, 4>& tet) {
   static const char* names[] = {"vertex", "curve", "surface", "volume"};
@@ -834,6 +884,26 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
     model.info.sliver_tets = shapes.slivers;
     auto built = build_tet_mesh(extracted->points, extracted->tets, options.mesh);
     if (!built) return fail(built.error().message);
+    if (cad && options.refine_thin_walls) {
+      const ThinWallRemesh remesh = remesh_thin_walls(built->mesh, run.size, options, callbacks);
+      if (!remesh.message.empty()) {
+        model.info.warnings.push_back(remesh.message);
+        callbacks.message(LogLevel::warning, remesh.message);
+      }
+      if (remesh.remeshed) {
+        run.thin_wall_size = remesh.smallest_size;
+        model.info.gmsh = run;
+        extracted = extract_mesh(file);
+        if (!extracted) return fail(extracted.error().message.substr(file.size() + 2));
+        shapes = summarise_tet_shapes(extracted->points, extracted->tets, options.mesh.flat_shape);
+        if (shapes.flat_count > 0)
+          return fail(describe_flat_tets(*extracted, shapes, model.info.cad_defects, run.size, run.extra));
+        model.info.min_tet_shape = shapes.min_shape;
+        model.info.sliver_tets = shapes.slivers;
+        built = build_tet_mesh(extracted->points, extracted->tets, options.mesh);
+        if (!built) return fail(built.error().message);
+      }
+    }
     model.info.flipped_tets = built->flipped_tets;
     model.info.unreferenced_vertices = built->unreferenced_vertices;
     model.info.warnings.insert(model.info.warnings.end(), built->warnings.begin(), built->warnings.end());

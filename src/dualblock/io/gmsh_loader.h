@@ -38,6 +38,12 @@ struct GmshLoadOptions {
   CadDefectOptions defects;
   FeatureTaggingOptions features;
   TetMeshBuildOptions mesh;
+  // CAD only: where walls with fewer than 2 tets across cover over 1% of the boundary
+  // (mesh/wall_thickness.h), the part is meshed again with a size of a third of their thickness
+  // there (mesh/wall_size_field.h), unless that would add more than thin_wall_max_growth times the
+  // tets asked for (then it warns). The tet count then exceeds the one asked for.
+  bool refine_thin_walls = true;
+  double thin_wall_max_growth = 4.0;
   // Discrete fallback for a .msh without boundary triangles.
   double feature_angle_deg = 30.0;
   // A .geo may run shell commands, read and write files: refused unless trusted (geo_safety.h).

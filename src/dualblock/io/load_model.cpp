@@ -125,19 +125,20 @@ Expected<Model> read_model(const std::filesystem::path& path, const LoadOptions&
 }
 
 // The walls with too few tets across: where no sheet fits between two surfaces.
-void measure_walls(Model& model) {
+void measure_walls(Model& model, const Callbacks& callbacks) {
   const WallThickness walls = measure_wall_thickness(model.mesh);
   WallInfo& info = model.info.walls;
   info.thinnest = walls.thinnest;
-  info.fewest_tets = walls.fewest;
+  info.fewest_edges = walls.fewest;
   info.thin_area_fraction = walls.thin_area_fraction;
   if (walls.fewest && walls.thin_area_fraction > kThinWallWarnFraction) {
     const WallSample& w = *walls.fewest;
     model.info.warnings.push_back(fmt::format(
-        "walls with fewer than 2 tets across cover {:.1f}% of the boundary (e.g. {:.3g} thick with {} tets across at "
+        "walls under 2 edge lengths thick cover {:.1f}% of the boundary (e.g. {:.3g} thick, {:.2g} edges across, at "
         "({:.4g}, {:.4g}, {:.4g})): no sheet fits between their surfaces there; load with more tets or a size of at "
-        "most {:.3g} (3 tets across)",
-        100 * walls.thin_area_fraction, w.thickness, w.tets_across, w.at[0], w.at[1], w.at[2], w.thickness / 3));
+        "most {:.3g} (3 edges across)",
+        100 * walls.thin_area_fraction, w.thickness, w.edges_across, w.at[0], w.at[1], w.at[2], w.thickness / 3));
+    callbacks.message(LogLevel::warning, model.info.warnings.back());
   }
 }
 
@@ -145,7 +146,7 @@ void measure_walls(Model& model) {
 
 Expected<Model> load_model(const std::filesystem::path& path, const LoadOptions& options, const Callbacks& callbacks) {
   auto model = read_model(path, options, callbacks);
-  if (model) measure_walls(*model);
+  if (model) measure_walls(*model, callbacks);
   return model;
 }
 

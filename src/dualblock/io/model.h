@@ -22,6 +22,7 @@ struct GmshRunInfo {
   std::string optimise = "none";  // "gmsh" (Mesh.Optimize), "extra" (and an extra pass), "none"
   bool extra = false;             // the extra pass ran (asked, or a flat tet survived gmsh's)
   double optimise_seconds = 0;    // of it the extra pass (gmsh's own is inside meshing)
+  double thin_wall_size = 0;      // the smallest size of a second meshing for thin walls (0: none)
 };
 
 // A CAD defect found at load (io/cad_defects.h).
@@ -45,11 +46,11 @@ struct CadHealInfo {
 // How thick the part is where it is thinnest (mesh/wall_thickness.h), measured on the mesh used.
 struct WallInfo {
   std::optional<WallSample> thinnest;
-  std::optional<WallSample> fewest_tets;
-  double thin_area_fraction = 0;  // of the boundary, walls with fewer than 2 tets across
+  std::optional<WallSample> fewest_edges;
+  double thin_area_fraction = 0;  // of the boundary, walls under 2 edge lengths thick
 };
-// Above this fraction of the boundary with walls under 2 tets across, the load warns (a wedge's tip
-// alone stays below it).
+// Above this fraction of the boundary with walls under 2 edge lengths thick, the load warns (a
+// wedge's tip alone stays below it).
 inline constexpr double kThinWallWarnFraction = 0.01;
 
 struct LoadInfo {

@@ -12,8 +12,17 @@ namespace {
 struct RayHit {
   double distance = std::numeric_limits<double>::infinity();
   std::uint32_t tets = 0;
+  double edge_length_sum = 0;  // of the crossed tets' mean edge lengths
   BoundaryFaceId exit;
 };
+
+double mean_edge_length(const TetMesh& mesh, TetId t) {
+  const auto v = mesh.tet_vertices(t);
+  double sum = 0;
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b) sum += norm(mesh.point(v[a]) - mesh.point(v[b]));
+  return sum / 6;
+}
 
 // Walks the ray origin + s * dir (s > 0) from tet `t`, entered through local face `entry`, to the
 // boundary face it leaves through. Each step leaves the current tet through the face its line meets
@@ -23,6 +32,7 @@ RayHit walk_ray(const TetMesh& mesh, TetId t, int entry, const Vec3& origin, con
   double s_in = 0;
   for (std::size_t step = 0; step < mesh.num_tets() && t.valid(); ++step) {
     ++hit.tets;
+    hit.edge_length_sum += mean_edge_length(mesh, t);
     int exit = -1;
     double s_exit = std::numeric_limits<double>::infinity();
     for (int k = 0; k < 4; ++k) {
@@ -55,7 +65,8 @@ WallThickness measure_wall_thickness(const TetMesh& mesh, const WallThicknessOpt
   const std::size_t num_faces = mesh.num_boundary_faces();
   WallThickness out;
   out.face_thickness.assign(num_faces, std::numeric_limits<double>::infinity());
-  out.face_tets_across.assign(num_faces, 0);
+  out.face_tets_crossed.assign(num_faces, 0);
+  out.face_edges_across.assign(num_faces, std::numeric_limits<double>::infinity());
   std::vector<BoundaryFaceId> exits(num_faces);
   tbb::parallel_for(std::size_t(0), num_faces, [&](std::size_t i) {
     const BoundaryFaceId f(static_cast<std::uint32_t>(i));
@@ -66,7 +77,8 @@ WallThickness measure_wall_thickness(const TetMesh& mesh, const WallThicknessOpt
     if (!hit.exit.valid() || !std::isfinite(hit.distance)) return;
     if (dot(mesh.boundary_face_normal(hit.exit), inward) < -options.opposite_cos) return;  // not opposite
     out.face_thickness[i] = hit.distance;
-    out.face_tets_across[i] = hit.tets;
+    out.face_tets_crossed[i] = hit.tets;
+    out.face_edges_across[i] = hit.distance / (hit.edge_length_sum / hit.tets);
     exits[i] = hit.exit;
   });
   double area = 0, thin_area = 0;
@@ -75,17 +87,16 @@ WallThickness measure_wall_thickness(const TetMesh& mesh, const WallThicknessOpt
     const auto v = mesh.boundary_face_vertices(f);
     const Vec3 centre = (1.0 / 3.0) * (mesh.point(v[0]) + mesh.point(v[1]) + mesh.point(v[2]));
     const Vec3 inward = -1.0 * mesh.boundary_face_normal(f);
-    return WallSample{f, exits[i], out.face_thickness[i], out.face_tets_across[i], centre + (0.5 * out.face_thickness[i]) * inward};
+    return WallSample{f, exits[i], out.face_thickness[i], out.face_tets_crossed[i], out.face_edges_across[i],
+                      centre + (0.5 * out.face_thickness[i]) * inward};
   };
   for (std::size_t i = 0; i < num_faces; ++i) {  // in face order: the same answer for any thread count
     const double a = mesh.boundary_face_area(BoundaryFaceId(static_cast<std::uint32_t>(i)));
     area += a;
     if (!std::isfinite(out.face_thickness[i])) continue;
-    if (out.face_tets_across[i] < options.thin_tets_across) thin_area += a, ++out.faces_thin;
+    if (out.face_edges_across[i] < options.thin_edges_across) thin_area += a, ++out.faces_thin;
     if (!out.thinnest || out.face_thickness[i] < out.thinnest->thickness) out.thinnest = sample(i);
-    if (!out.fewest || out.face_tets_across[i] < out.fewest->tets_across ||
-        (out.face_tets_across[i] == out.fewest->tets_across && out.face_thickness[i] < out.fewest->thickness))
-      out.fewest = sample(i);
+    if (!out.fewest || out.face_edges_across[i] < out.fewest->edges_across) out.fewest = sample(i);
   }
   out.thin_area_fraction = area > 0 ? thin_area / area : 0;
   return out;

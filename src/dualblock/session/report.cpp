@@ -94,11 +94,12 @@ std::string format_geometry_entities(const nlohmann::json& e) {
 static nlohmann::json walls_json(const WallInfo& walls) {
   const auto sample = [](const std::optional<WallSample>& w) {
     if (!w) return nlohmann::json();
-    return nlohmann::json{{"thickness", w->thickness}, {"tets_across", w->tets_across}, {"at", {w->at[0], w->at[1], w->at[2]}},
+    return nlohmann::json{{"thickness", w->thickness}, {"tets_crossed", w->tets_crossed}, {"edges_across", w->edges_across},
+                          {"at", {w->at[0], w->at[1], w->at[2]}},
                 {"face", w->face.value}};
   };
   return {{"thinnest", sample(walls.thinnest)},
-          {"fewest_tets", sample(walls.fewest_tets)},
+          {"fewest_edges", sample(walls.fewest_edges)},
           {"thin_area_fraction", walls.thin_area_fraction}};
 }
 
@@ -148,7 +149,8 @@ nlohmann::json model_report(const Model& model) {
                  {"size", model.info.gmsh->size},
                  {"optimise", model.info.gmsh->optimise},
                  {"extra_optimisation", model.info.gmsh->extra},
-                 {"optimise_s", model.info.gmsh->optimise_seconds}};
+                 {"optimise_s", model.info.gmsh->optimise_seconds},
+                 {"thin_wall_size", model.info.gmsh->thin_wall_size > 0 ? json(model.info.gmsh->thin_wall_size) : json()}};
   } else {
     r["gmsh"] = nullptr;
   }
