@@ -229,7 +229,8 @@ ApiResponse Api::run_command(json command) {
     }
     return json_response(body, status_for(ok.error()));
   }
-  return json_response({{"ok", true}, {"command", command}, {"seconds", seconds}, {"state", state}});
+  // changed: false for a command whose inputs did not change (a second check): its results stay.
+  return json_response({{"ok", true}, {"command", command}, {"changed", session_->changed()}, {"seconds", seconds}, {"state", state}});
 }
 
 json Api::state_locked() {
@@ -246,6 +247,12 @@ json Api::state_locked() {
                 {"preview", preview_.has_value()},
                 {"work_dir", work_dir_.string()},
                 {"report", report}};
+  // The pending preview's command (a reloaded page traces it again), and what undo and redo would do.
+  if (preview_) state["preview_command"] = preview_->command;
+  json undo = json::array(), redo = json::array();
+  for (const HistoryStep& step : s.undo_history()) undo.push_back({{"label", step.label}, {"command", step.command}});
+  for (const HistoryStep& step : s.redo_history()) redo.push_back({{"label", step.label}, {"command", step.command}});
+  state["history"] = {{"undo", undo}, {"redo", redo}};
   std::lock_guard plock(progress_mutex_);
   state["messages"] = messages_;
   return state;

@@ -20,6 +20,37 @@ namespace dualblock {
 
 Session::Session(SessionOptions options) : options_(std::move(options)) {}
 
+namespace {
+
+bool same_sheets(const std::vector<SessionSheet>& a, const std::vector<SessionSheet>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].id != b[i].id || a[i].sheet != b[i].sheet) return false;
+  return true;
+}
+
+// Stages are immutable and shared: the same pointers are the same state.
+bool same_state(const SessionState& a, const SessionState& b) {
+  return a.model == b.model && a.frames == b.frames && same_sheets(a.sheets, b.sheets) &&
+         a.next_sheet_id == b.next_sheet_id && a.scans == b.scans && a.check == b.check && a.blocks == b.blocks &&
+         a.hex == b.hex;
+}
+
+// What undoing the command that led to `after` does, in the words of the UI's Undo button.
+std::string step_label(const std::string& cmd, const nlohmann::json& command, const SessionState& after) {
+  if (cmd == "sheet" || cmd == "boundary_sheet" || cmd == "plane_sheet") {
+    const char* kind = cmd == "sheet" ? "sheet" : cmd == "boundary_sheet" ? "boundary sheet" : "plane sheet";
+    return after.sheets.empty() ? kind : fmt::format("{} #{}", kind, after.sheets.back().id);
+  }
+  if (cmd == "remove_sheet") return fmt::format("remove sheet #{}", command.at("id").get<std::uint64_t>());
+  if (cmd == "load") return "load " + std::filesystem::path(command.at("path").get<std::string>()).filename().string();
+  if (cmd == "frame") return "frame field";
+  if (cmd == "hex") return "hex mesh";
+  return cmd;  // check, blocks
+}
+
+}  // namespace
+
 Status Session::execute(const nlohmann::json& command, const std::filesystem::path& base_dir) {
   if (auto ok = validate_command(command); !ok) return ok;
   const std::string cmd = command.at("cmd").get<std::string>();
@@ -33,12 +64,13 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
                              : fmt::format("'{}': there is nothing to {}", cmd, cmd));
     if (auto ok = append_to_journal_file(command); !ok) return ok;
     const std::uint32_t next_sheet_id = state_.next_sheet_id;
-    to.push_back(std::move(state_));
-    state_ = std::move(from.back());
+    to.push_back({std::move(state_), from.back().step});
+    state_ = std::move(from.back().state);
     from.pop_back();
     // Sheet ids are never reused: a script holding one from before the undo must not reach another sheet.
     state_.next_sheet_id = std::max(state_.next_sheet_id, next_sheet_id);
     journal_.push_back(command);
+    changed_ = true;
     return Ok{};
   }
   // Commands work on the live state; on failure the snapshot is put back, so nothing changes.
@@ -55,8 +87,10 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
     state_ = std::move(before);
     return ok;
   }
-  if (cmd != "export" && cmd != "scan") {
-    undo_.push_back(std::move(before));
+  changed_ = !same_state(before, state_);
+  // Nothing changed (a check of the same sheets): no step to undo, and what could be redone stays.
+  if (cmd != "export" && cmd != "scan" && changed_) {
+    undo_.push_back({std::move(before), {step_label(cmd, command, state_), command}});
     redo_.clear();
     if (undo_.size() > std::max<std::size_t>(options_.undo_depth, 1)) {
       undo_.erase(undo_.begin());
@@ -65,6 +99,18 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
   }
   journal_.push_back(command);
   return Ok{};
+}
+
+std::vector<HistoryStep> Session::undo_history() const {
+  std::vector<HistoryStep> steps;
+  for (const Snapshot& s : undo_) steps.push_back(s.step);
+  return steps;
+}
+
+std::vector<HistoryStep> Session::redo_history() const {
+  std::vector<HistoryStep> steps;
+  for (auto it = redo_.rbegin(); it != redo_.rend(); ++it) steps.push_back(it->step);
+  return steps;
 }
 
 Status Session::dispatch(const std::string& cmd, const nlohmann::json& command, const std::filesystem::path& base_dir) {
@@ -358,13 +404,18 @@ std::vector<SheetRef> Session::sheet_refs() const {
 Status Session::run_check(const nlohmann::json& command) {
   if (!state_.model) return input_error("'check': no model is loaded (run 'load' first)");
   if (!state_.frames) return input_error("'check': no frame field (run 'frame' first)");
+  const bool relax = command.value("relax_3_5", false);
+  // The check of these sheets with this option is there (any change of sheets, field or model drops
+  // it): keep it, and the blocks and hex mesh built on it.
+  if (state_.check && state_.check->relax_3_5 == relax) return Ok{};
   options_.callbacks.report_progress("check", -1);
   const auto start = std::chrono::steady_clock::now();
   auto stage = std::make_shared<CheckStage>();
   const auto refs = sheet_refs();
   stage->dual = build_dual_structure(state_.model->mesh, state_.model->geometry, state_.frames->singularities, refs);
   ValidityOptions options;
-  options.relax_3_5_lines = command.value("relax_3_5", false);
+  options.relax_3_5_lines = relax;
+  stage->relax_3_5 = relax;
   stage->validity = check_validity(state_.model->mesh, state_.model->geometry, state_.frames->singularities, refs, stage->dual, options);
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   state_.check = std::move(stage);
@@ -377,6 +428,7 @@ Status Session::run_check(const nlohmann::json& command) {
 Status Session::run_blocks() {
   if (!state_.model) return input_error("'blocks': no model is loaded (run 'load' first)");
   if (!state_.frames) return input_error("'blocks': no frame field (run 'frame' first)");
+  if (state_.blocks) return Ok{};  // the blocks of this check are there
   if (!state_.check) {
     if (auto ok = run_check(nlohmann::json::object()); !ok) return ok;
   }
@@ -423,6 +475,10 @@ Status Session::run_hex(const nlohmann::json& command) {
   if (command.contains("cells")) options.cells = command.at("cells").get<std::uint32_t>();
   options.smooth = command.value("smooth", true);
   options.optimise = command.value("optimise", true);
+  // The hex mesh of these blocks with these options is there.
+  if (state_.hex && state_.hex->options.size == options.size && state_.hex->options.cells == options.cells &&
+      state_.hex->options.smooth == options.smooth && state_.hex->options.optimise == options.optimise)
+    return Ok{};
   HexMeshPasses passes;
   const auto start = std::chrono::steady_clock::now();
   auto mesh = generate_hex_mesh(state_.model->mesh, state_.model->geometry, projector(), state_.blocks->blocks, options,

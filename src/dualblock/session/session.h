@@ -63,6 +63,7 @@ struct ScanStage {
 struct CheckStage {
   DualStructure dual;
   ValidityReport validity;
+  bool relax_3_5 = false;  // the command's option: a check asked again with the same one changes nothing
   double seconds = 0;
 };
 
@@ -115,14 +116,25 @@ struct SessionState {
   std::shared_ptr<const HexStage> hex;       // downstream of blocks
 };
 
+// One step of the undo history: what undoing (or redoing) it does, in words ("sheet #5", "check")
+// and as the command that made it.
+struct HistoryStep {
+  std::string label;
+  nlohmann::json command;
+};
+
 class Session {
  public:
   explicit Session(SessionOptions options = {});
 
   // Runs one command; relative paths resolve against base_dir. A failed command changes nothing and
   // is not journaled. "undo" and "redo" step through the states before and after each accepted
-  // state-changing command (every command but "export" and "scan", which only report).
+  // state-changing command (every command but "export" and "scan", which only report). A command
+  // whose inputs did not change (a second "check", "blocks" or the same "hex") keeps its results
+  // and those after it, and is no undo step: it is journaled, and changed() says false.
   Status execute(const nlohmann::json& command, const std::filesystem::path& base_dir);
+  // Whether the last accepted command changed the state (undo and redo do).
+  bool changed() const { return changed_; }
 
   // Traces the sheet of a "sheet" or "boundary_sheet" command without accepting it. Executing the
   // same command next, on the same frame field, accepts this sheet without tracing it again.
@@ -133,6 +145,10 @@ class Session {
 
   bool can_undo() const { return !undo_.empty(); }
   bool can_redo() const { return !redo_.empty(); }
+  // What undo would undo, oldest first (the last one is undone first), and what redo would redo,
+  // next first. O(depth) copies.
+  std::vector<HistoryStep> undo_history() const;
+  std::vector<HistoryStep> redo_history() const;
   // The accepted commands, in order (undo and redo included): replayed, they give this state.
   const std::vector<nlohmann::json>& journal() const { return journal_; }
 
@@ -167,7 +183,13 @@ class Session {
 
   SessionOptions options_;
   SessionState state_;
-  std::vector<SessionState> undo_, redo_;
+  // A state with the step that leaves it (undo_) or leads back to it (redo_).
+  struct Snapshot {
+    SessionState state;
+    HistoryStep step;
+  };
+  std::vector<Snapshot> undo_, redo_;
+  bool changed_ = false;
   bool dropped_undo_ = false;  // undo_depth reached at least once
   std::vector<nlohmann::json> journal_;
   struct Preview {

@@ -405,6 +405,29 @@ TEST(ServerApi, CubeBlocksHexAndExport) {
   EXPECT_EQ(b.count("jacobian"), hexes);
   EXPECT_EQ(b.count("quad_hex"), 6u * 4u);
   for (float v : b.f32("jacobian")) EXPECT_GT(v, 0.0f);
+  // Check after hex, nothing changed: the blocks and the hex mesh stay, and undo still undoes the hex.
+  r = post(api, "/api/check");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_FALSE(body_of(r)["changed"]);
+  s = body_of(r)["state"];
+  EXPECT_TRUE(s["hex"]);
+  EXPECT_EQ(s["history"]["undo"].back()["label"], "hex mesh");
+  EXPECT_EQ(s["history"]["undo"][2]["label"], "sheet #1");
+  EXPECT_EQ(s["history"]["undo"][2]["command"]["cmd"], "sheet");
+  EXPECT_EQ(get(api, "/api/hex").status, 200);
+  r = post(api, "/api/undo");
+  s = body_of(r)["state"];
+  EXPECT_FALSE(s["hex"]);
+  EXPECT_EQ(s["history"]["redo"][0]["label"], "hex mesh");
+  ASSERT_EQ(post(api, "/api/redo").status, 200);
+  // A pending preview's command is in the state, so a reloaded page can show it again.
+  const json command = {{"cmd", "sheet"}, {"at", {0.3, 0.3, 0.3}}, {"dir", {1, 0, 0}}};
+  ASSERT_EQ(post(api, "/api/preview", command).status, 200);
+  s = body_of(get(api, "/api/state"));
+  EXPECT_TRUE(s["preview"]);
+  EXPECT_EQ(s["preview_command"], command);
+  ASSERT_EQ(post(api, "/api/discard").status, 200);
+  EXPECT_FALSE(body_of(get(api, "/api/state")).contains("preview_command"));
   r = post(api, "/api/export", {{"path", "out.vtu"}});
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out.vtu"));

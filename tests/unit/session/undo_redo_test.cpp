@@ -80,6 +80,61 @@ TEST(UndoRedo, UndoAllTheWayBackThenRedoAll) {
   EXPECT_EQ(without_timings(session.report()), full);
 }
 
+// A command whose inputs did not change keeps its results and those after it, and is no undo step
+// (a Check clicked after Hex threw the blocks and the hex mesh away).
+TEST(UndoRedo, ARepeatedCommandKeepsLaterResultsAndIsNoStep) {
+  Session session;
+  for (const json& command : cube_commands()) ASSERT_TRUE(session.execute(command, ".").ok());
+  const CheckStage* check = session.check();
+  const BlockStage* blocks = session.blocks();
+  const HexStage* hex = session.hex();
+  ASSERT_NE(hex, nullptr);
+  const std::size_t steps = session.undo_history().size(), journaled = session.journal().size();
+  for (const json& again : {json{{"cmd", "check"}}, json{{"cmd", "blocks"}}, json{{"cmd", "hex"}, {"cells", 2}}}) {
+    ASSERT_TRUE(session.execute(again, ".").ok()) << again.dump();
+    EXPECT_FALSE(session.changed()) << again.dump();
+    EXPECT_EQ(session.check(), check);
+    EXPECT_EQ(session.blocks(), blocks);
+    EXPECT_EQ(session.hex(), hex);
+  }
+  EXPECT_EQ(session.undo_history().size(), steps);
+  EXPECT_EQ(session.journal().size(), journaled + 3);  // journaled all the same: a replay does the same
+  // Undo undoes the hex mesh, as before the repeated commands; a repeated check keeps the redo.
+  ASSERT_TRUE(session.execute(json{{"cmd", "undo"}}, ".").ok());
+  EXPECT_EQ(session.hex(), nullptr);
+  ASSERT_TRUE(session.execute(json{{"cmd", "check"}}, ".").ok());
+  EXPECT_TRUE(session.can_redo());
+  ASSERT_TRUE(session.execute(json{{"cmd", "redo"}}, ".").ok());
+  EXPECT_EQ(session.hex(), hex);
+  // Other options are other inputs: a new hex mesh, or a new check (which drops blocks and hexes).
+  ASSERT_TRUE(session.execute(json{{"cmd", "hex"}, {"cells", 3}}, ".").ok());
+  EXPECT_TRUE(session.changed());
+  EXPECT_EQ(session.hex()->mesh.hexes.size(), 27u);
+  ASSERT_TRUE(session.execute(json{{"cmd", "check"}, {"relax_3_5", true}}, ".").ok());
+  EXPECT_TRUE(session.changed());
+  EXPECT_NE(session.check(), check);
+  EXPECT_EQ(session.blocks(), nullptr);
+  EXPECT_EQ(session.undo_history().size(), steps + 2);
+}
+
+// The history says what undo and redo would do, in the words of the UI's buttons.
+TEST(UndoRedo, HistoryLabelsEachStep) {
+  Session session;
+  for (const json& command : cube_commands()) ASSERT_TRUE(session.execute(command, ".").ok());
+  std::vector<std::string> labels;
+  for (const HistoryStep& step : session.undo_history()) labels.push_back(step.label);
+  const std::vector<std::string> expected = {"load cube.geo", "frame field", "sheet #1", "sheet #2", "boundary sheet #3",
+                                             "remove sheet #3", "sheet #4", "check", "blocks", "hex mesh"};
+  EXPECT_EQ(labels, expected);
+  EXPECT_EQ(session.undo_history().back().command, cube_commands().back());
+  EXPECT_TRUE(session.redo_history().empty());
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(session.execute(json{{"cmd", "undo"}}, ".").ok());
+  ASSERT_EQ(session.redo_history().size(), 3u);
+  EXPECT_EQ(session.redo_history()[0].label, "check");  // redone first
+  EXPECT_EQ(session.redo_history()[2].label, "hex mesh");
+  EXPECT_EQ(session.undo_history().back().label, "sheet #4");
+}
+
 // An undone sheet's id is not given to the next sheet.
 TEST(UndoRedo, SheetIdsAreNotReusedAfterUndo) {
   Session session;
