@@ -113,12 +113,16 @@ std::string boundary_buffer(const Model& model) {
       segments.push_back(compact[s[1].index()]);
     }
   }
+  // The CAD vertices, in id order: a violation names them, the UI marks and labels them.
+  std::vector<float> vertex_positions;
+  for (const auto& v : model.geometry.vertices) push3(vertex_positions, v.position);
   BufferWriter w;
   w.add("positions", positions);
   w.add("triangles", triangles);
   w.add("surface", surface);
   w.add("face_tet", face_tet);
   w.add("segments", segments);
+  w.add("geom_vertices", vertex_positions);
   const auto bb = mesh.bounding_box();
   w.meta() = {{"vertices", positions.size() / 3},
               {"triangles", nf},

@@ -36,6 +36,7 @@ for (const name of ['boundary', 'curves', 'singularities', 'frames', 'sheets', '
 const pickGroup = new THREE.Group();
 const previewGroup = new THREE.Group();
 const sectionGroup = new THREE.Group();
+pickGroup.name = 'pick'; previewGroup.name = 'preview'; sectionGroup.name = 'section';
 scene.add(pickGroup, previewGroup, sectionGroup);
 
 const clipPlane = new THREE.Plane(new THREE.Vector3(0, 0, 1), 0);
@@ -47,6 +48,15 @@ function clipped(material) {
   clippedMaterials.add(material);
   return material;
 }
+// The pick glyph is cut by the plane moved one arrow length away: a pick on the section keeps its
+// arrows whole, one in the part cut away is hidden.
+const glyphPlane = new THREE.Plane(new THREE.Vector3(0, 0, 1), 0);
+const glyphMaterials = new Set();
+function glyphClipped(material) {
+  material.clippingPlanes = clipOn ? [glyphPlane] : [];
+  glyphMaterials.add(material);
+  return material;
+}
 
 // ---------- rendering on demand (software GL in tests: no busy loop) ----------
 const stats = { frames: 0 };
@@ -54,7 +64,8 @@ let renderPending = false;
 const afterRender = [];
 // Sheets lie inside the part: it turns translucent while any is shown.
 function updatePartOpacity() {
-  const seeThrough = previewGroup.children.length > 0 || (layerVisible('sheets') && sheetMeshes.size > 0);
+  // A violation in focus hides the sheets in front of its zone: the part stays opaque to show it.
+  const seeThrough = !app.focus && (previewGroup.children.length > 0 || (layerVisible('sheets') && sheetMeshes.size > 0));
   for (const group of [layers.boundary, layers.zones])
     for (const mesh of group.children)
       if (mesh.isMesh) { mesh.material.transparent = seeThrough; mesh.material.opacity = seeThrough ? 0.45 : 1; mesh.material.depthWrite = !seeThrough; }
@@ -65,6 +76,7 @@ function requestRender() {
   requestAnimationFrame(() => {
     renderPending = false;
     updatePartOpacity();
+    updatePickOcclusion();
     renderer.render(scene, camera);
     stats.frames++;
     const now = performance.now();
@@ -86,13 +98,21 @@ resize();
 // ---------- status, progress, messages ----------
 let busy = false;
 let messageTimer = null;
+let busyMessage = false;  // the message up is "a command is running": it goes when the command ends
 function showMessage(text, ok = false) {
   const m = $('message');
   m.textContent = text;
   m.className = 'show' + (ok ? ' ok' : '');
+  busyMessage = false;
   clearTimeout(messageTimer);
   messageTimer = setTimeout(() => { m.className = ''; }, ok ? 3000 : 8000);
   if (!ok) app.lastError = text;
+}
+function showBusyMessage(text) { showMessage(text); busyMessage = true; }
+// "hex: smoothing 40%": the step names its command already (the session's steps are "hex: ...").
+function progressText(p) {
+  const step = p.step && p.step.startsWith(p.command) ? p.step : p.step ? `${p.command}: ${p.step}` : p.command;
+  return `${step}${p.fraction >= 0 ? ` ${Math.round(100 * p.fraction)}%` : ''}`;
 }
 function setStatus(text) { $('status-text').textContent = text; }
 let progressTimer = null;
@@ -102,14 +122,19 @@ function startProgress(label) {
   const bar = $('progress');
   bar.className = 'on indeterminate';
   setStatus(label + '…');
+  $('cancel').hidden = false;
+  // Sub-steps count their own fractions (smoothing 20%, 40% after blocks 80%): the bar never goes back.
+  let shown = 0;
+  app.progressShown = [];
   progressTimer = setInterval(async () => {
     try {
       const p = await getJson('/api/progress');
-      if (!p.busy) return;
-      const pct = p.fraction >= 0 ? ` ${Math.round(100 * p.fraction)}%` : '';
-      setStatus(`${p.command}${p.step ? ': ' + p.step : ''}${pct}  ${p.elapsed_s.toFixed(1)} s`);
+      if (!p.busy || !busy) return;
+      setStatus(`${progressText(p)}  ${p.elapsed_s.toFixed(1)} s`);
       bar.className = p.fraction >= 0 ? 'on' : 'on indeterminate';
-      $('progress-bar').style.width = `${Math.max(0, 100 * p.fraction)}%`;
+      shown = Math.max(shown, p.fraction);
+      $('progress-bar').style.width = `${Math.max(0, 100 * shown)}%`;
+      app.progressShown.push(shown);
     } catch { /* the next poll tells */ }
   }, 200);
 }
@@ -118,6 +143,9 @@ function stopProgress() {
   document.body.classList.remove('busy');
   clearInterval(progressTimer);
   $('progress').className = '';
+  $('progress-bar').style.width = '0';
+  $('cancel').hidden = true;
+  if (busyMessage) { $('message').className = ''; busyMessage = false; }
   setStatus('ready');
   updateButtons();
 }
@@ -125,7 +153,7 @@ function stopProgress() {
 let state = null;
 // A state-changing command; the page stays live while it runs (progress polled on the side).
 async function command(path, body = {}, label = path.replace('/api/', '')) {
-  if (busy) { showMessage('a command is running: wait for it to finish'); return null; }
+  if (busy) { showBusyMessage('a command is running: wait for it to finish (or Cancel it)'); return null; }
   startProgress(label);
   try {
     const r = await postJson(path, body);
@@ -151,7 +179,7 @@ function disposeGroup(group) {
     child.traverse((o) => {
       o.geometry?.disposeBoundsTree?.();
       o.geometry?.dispose();
-      if (o.material) { clippedMaterials.delete(o.material); o.material.dispose(); }
+      if (o.material) { clippedMaterials.delete(o.material); glyphMaterials.delete(o.material); o.material.dispose(); }
     });
   }
 }
@@ -178,10 +206,17 @@ async function loadBoundary() {
   const [x0, y0, z0, x1, y1, z1] = b.meta.bbox;
   const min = new THREE.Vector3(x0, y0, z0), max = new THREE.Vector3(x1, y1, z1);
   model = { min, max, center: min.clone().add(max).multiplyScalar(0.5), diag: max.distanceTo(min), mesh, meta: b.meta,
-            positions: b.arrays.positions, triangles: b.arrays.triangles, surfaceOf: b.arrays.surface };
+            positions: b.arrays.positions, triangles: b.arrays.triangles, surfaceOf: b.arrays.surface,
+            geomVertices: b.arrays.geom_vertices };
   camera.near = model.diag / 1000;
   camera.far = model.diag * 100;
-  $('model-info').textContent = `${b.meta.tets} tets, ${b.meta.triangles} boundary triangles, ${b.meta.surfaces} surfaces`;
+  const file = (state?.report?.model?.path ?? '').split(/[\\/]/).pop();
+  const asked = [...(state?.history?.undo ?? [])].reverse().find((h) => h.command.cmd === 'load')?.command.tets;
+  $('model-name').textContent = file ? `${file}` : '';
+  $('model-name').title = state?.report?.model?.path ?? '';
+  document.title = file ? `${file} — dualblock` : 'dualblock';
+  $('model-info').textContent = `${b.meta.tets.toLocaleString('en')} tets${asked ? ` (aimed at ${Number(asked).toLocaleString('en')})` : ''}, ` +
+    `${b.meta.triangles.toLocaleString('en')} boundary triangles, ${b.meta.surfaces} surfaces`;
   updateClip();
   fit();
 }
@@ -192,6 +227,19 @@ function fit() {
   controls.target.copy(model.center);
   camera.position.copy(model.center).addScaledVector(dir, model.diag * 1.6);
   camera.updateProjectionMatrix();
+  controls.update();
+  requestRender();
+}
+
+// The camera on the line from the part's centre along `dir`, at the fitting distance. z stays up
+// (the orbit controls keep their up): a view along z is nudged off the pole, +y at the top.
+function viewFrom(dir) {
+  if (!model) return;
+  dir.normalize();
+  if (Math.abs(dir.z) > 0.999) dir.set(0, -1e-3, Math.sign(dir.z)).normalize();
+  controls.target.copy(model.center);
+  camera.position.copy(model.center).addScaledVector(dir, model.diag * 1.6);
+  camera.lookAt(model.center);
   controls.update();
   requestRender();
 }
@@ -208,6 +256,7 @@ function flyTo(point, distance = model ? model.diag * 0.45 : 1) {
     controls.target.lerpVectors(fromTarget, toTarget, s);
     camera.position.lerpVectors(fromPos, toPos, s);
     controls.update();
+    updatePickOcclusion();
     renderer.render(scene, camera);
     stats.frames++;
     if (t < 1) requestAnimationFrame(step);
@@ -232,13 +281,13 @@ async function loadSingularities() {
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.Float32BufferAttribute(seg, 3));
   g.setAttribute('color', new THREE.Float32BufferAttribute(col, 3));
-  const lines = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ vertexColors: true, depthTest: false, transparent: true }));
+  const lines = new THREE.LineSegments(g, clipped(new THREE.LineBasicMaterial({ vertexColors: true, depthTest: false, transparent: true })));
   lines.renderOrder = 5;
   layers.singularities.add(lines);
   if (points.length) {
     const pg = new THREE.BufferGeometry();
     pg.setAttribute('position', new THREE.BufferAttribute(points, 3));
-    const pm = new THREE.PointsMaterial({ color: 0x111111, size: 7, sizeAttenuation: false, depthTest: false, transparent: true });
+    const pm = clipped(new THREE.PointsMaterial({ color: 0x111111, size: 7, sizeAttenuation: false, depthTest: false, transparent: true }));
     const pts = new THREE.Points(pg, pm);
     pts.renderOrder = 6;
     layers.singularities.add(pts);
@@ -261,6 +310,9 @@ function updateClip() {
   clipPlane.set(n, clipFlip ? -v : v);
   clipOn = $('clip').checked;
   for (const m of clippedMaterials) { m.clippingPlanes = clipping(); m.needsUpdate = true; }
+  glyphPlane.copy(clipPlane);
+  glyphPlane.constant += pick ? glyphLength() : 0;
+  for (const m of glyphMaterials) { m.clippingPlanes = clipOn ? [glyphPlane] : []; m.needsUpdate = true; }
   clearTimeout(sectionTimer);
   if (!clipOn) { disposeGroup(sectionGroup); requestRender(); return; }
   sectionTimer = setTimeout(loadSection, 120);
@@ -331,6 +383,7 @@ function buildZones() {
 }
 async function loadZones() {
   zoneData = await getBuffer('/api/zones');
+  clearFocus(false);
   highlightedZones = null;
   buildZones();
   if (clipOn) loadSection();
@@ -349,10 +402,10 @@ function showValidity(validity) {
     li.textContent = `rule ${v.rule}: ${v.message}`;
     li.title = 'Fly to it and highlight its zone';
     li.addEventListener('click', () => {
-      highlightedZones = new Set(v.zones);
-      buildZones();
-      if (clipOn) loadSection();
-      flyTo(v.at);
+      if (app.focus?.index === i) { clearFocus(); return; }  // a second click lets go
+      focusOn(v, validity, i);
+      for (const x of list.children) x.classList.toggle('sel', x === li);
+      flyTo(v.at, model ? model.diag * 1.2 : 1);  // far enough to see the zone round it
       app.flewTo = v.at;
     });
     list.appendChild(li);
@@ -368,10 +421,56 @@ function showValidity(validity) {
   });
 }
 
+// A violation in focus: its zones in colour (the rest grey), the sheets bounding them see-through and
+// the others hidden so the zone shows, a marker where it is and on each CAD vertex it names.
+const markerGroup = new THREE.Group();
+scene.add(markerGroup);
+function marker(points, colour, size) {
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.Float32BufferAttribute(points, 3));
+  const m = new THREE.Points(g, new THREE.PointsMaterial({ color: colour, size, sizeAttenuation: false, depthTest: false, transparent: true }));
+  m.renderOrder = 12;
+  return m;
+}
+function focusOn(v, validity, index) {
+  clearFocus(false);
+  const sheets = new Set(v.entities.filter((e) => e.kind === 'sheet').map((e) => e.id));
+  for (const z of v.zones) for (const id of validity.zone_list?.[z]?.sheets ?? []) sheets.add(id);
+  const vertices = v.entities.filter((e) => e.kind === 'vertex').map((e) => e.id);
+  highlightedZones = new Set(v.zones);
+  for (const [id, entry] of sheetMeshes) {
+    entry.group.visible = entry.visible && sheets.has(id);
+    entry.group.traverse((o) => { if (o.material) { o.material.opacity = 0.3; o.material.transparent = true; o.material.depthWrite = false; } });
+  }
+  markerGroup.add(marker(v.at, 0xd0021b, 16));
+  const gv = model?.geomVertices;
+  const at = vertices.filter((id) => gv && 3 * id + 2 < gv.length).flatMap((id) => [gv[3 * id], gv[3 * id + 1], gv[3 * id + 2]]);
+  if (at.length) markerGroup.add(marker(at, 0xff8c00, 12));
+  app.focus = { index, zones: [...v.zones], sheets: [...sheets], vertices, markers: 1 + at.length / 3 };
+  buildZones();
+  if (clipOn) loadSection();
+  requestRender();
+}
+function clearFocus(rebuild = true) {
+  disposeGroup(markerGroup);
+  if (!app.focus) return;
+  app.focus = null;
+  highlightedZones = null;
+  for (const x of $('violations').children) x.classList.remove('sel');
+  for (const entry of sheetMeshes.values()) {
+    entry.group.visible = entry.visible;
+    entry.group.traverse((o) => { if (o.material) { o.material.opacity = 0.85; o.material.depthWrite = false; } });
+  }
+  if (rebuild) { buildZones(); if (clipOn) loadSection(); requestRender(); }
+}
+
 // ---------- sheets ----------
 const sheetMeshes = new Map();  // id -> { group, colour, visible }
 const hiddenSheets = {};  // id -> true: hidden by the user (kept when the sheet is traced again)
-const sheetColour = (id) => new THREE.Color().setHSL(((id * 0.381966) % 1 + 0.08) % 1, 0.65, 0.55);
+// Golden-angle hues (137.5° apart), with the lightness cycling over three levels: ids 8 or 13 apart,
+// whose hues come within 20°, differ in lightness (#9 was nearly #1's colour).
+const sheetColour = (id) => new THREE.Color().setHSL(((id * 0.381966) % 1 + 0.08) % 1, 0.7, [0.42, 0.56, 0.7][id % 3]);
+const seenSheets = new Set();  // ids this page has listed: a new one was just accepted
 function sheetObject(buffer, colour, opacity) {
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.BufferAttribute(buffer.arrays.positions, 3));
@@ -386,6 +485,10 @@ function sheetObject(buffer, colour, opacity) {
 async function syncSheets(list) {
   const ids = new Set(list.map((s) => s.id));
   for (const [id, s] of sheetMeshes) if (!ids.has(id)) { disposeGroup(s.group); layers.sheets.remove(s.group); sheetMeshes.delete(id); }
+  // A sheet accepted while Blocks or Hex had switched the sheets off is shown: it was just made.
+  const fresh = list.filter((s) => !seenSheets.has(s.id));
+  for (const s of fresh) seenSheets.add(s.id);
+  if (fresh.length && !layerVisible('sheets')) restoreLayers(['sheets'], true);
   for (const s of list) {
     if (sheetMeshes.has(s.id)) continue;
     const b = await getBuffer(`/api/sheets/${s.id}`);
@@ -420,6 +523,7 @@ async function syncSheets(list) {
 }
 
 // ---------- pick, preview, accept ----------
+const pickHint = 'Click the part (or the clipping plane) to pick a tet.';
 let pick = null;     // server's pick answer + the clicked surface point
 let preview = null;  // { command, meta }
 const axisColours = [0xdd3333, 0x22aa22, 0x3366dd];
@@ -502,7 +606,7 @@ async function scanAxis() {
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.Float32BufferAttribute(positions, 3));
   g.setAttribute('color', new THREE.Float32BufferAttribute(colours, 3));
-  const ticks = new THREE.Points(g, new THREE.PointsMaterial({ size: 7, sizeAttenuation: false, vertexColors: true, depthTest: false, transparent: true }));
+  const ticks = new THREE.Points(g, glyphClipped(new THREE.PointsMaterial({ size: 7, sizeAttenuation: false, vertexColors: true, depthTest: false, transparent: true })));
   ticks.renderOrder = 11;
   pickGroup.add(ticks);
   requestRender();
@@ -511,11 +615,35 @@ async function scanAxis() {
     ` [${scan.offsets.map((e) => (e.status === 'closed' ? '+' : e.status === 'stopped' ? 'x' : '.')).join('')}]`;
 }
 
+const glyphLength = () => (pick && model ? Math.max(4 * pick.edge_length, 0.06 * model.diag) : 0);
+// Drawn over everything while the pick can be seen; behind the part (the view turned to its far
+// side, part opaque) it is depth-tested, so the part hides it.
+const occlusionRay = new THREE.Raycaster();
+function updatePickOcclusion() {
+  if (!pick || !model || !pickGroup.children.length) return;
+  const at = new THREE.Vector3(...pick.at);
+  const eye = camera.position.clone();
+  const dist = eye.distanceTo(at);
+  occlusionRay.set(eye, at.clone().sub(eye).normalize());
+  occlusionRay.far = dist;
+  occlusionRay.firstHitOnly = false;
+  const seeThrough = model.mesh.material.transparent;
+  const slack = 2 * pick.edge_length;
+  const hit = occlusionRay.intersectObject(model.mesh, false)
+    .find((h) => !(clipOn && clipPlane.distanceToPoint(h.point) < 0));
+  const occluded = !seeThrough && layerVisible('boundary') && hit !== undefined && hit.distance < dist - slack;
+  if (occluded === app.pickOccluded) return;
+  app.pickOccluded = occluded;
+  pickGroup.traverse((o) => { if (o.material) o.material.depthTest = occluded; });
+}
 function drawPick() {
   disposeGroup(pickGroup);
+  app.pickOccluded = undefined;
+  glyphPlane.copy(clipPlane);
+  glyphPlane.constant += glyphLength();
   if (!pick) { requestRender(); return; }
   const at = new THREE.Vector3(...pick.at);
-  const length = Math.max(4 * pick.edge_length, 0.06 * model.diag);
+  const length = glyphLength();
   (pick.axes ?? []).forEach((a, k) => {
     // Both directions of an axis: a frame axis has no sign.
     for (const sign of [1, -1]) {
@@ -523,7 +651,7 @@ function drawPick() {
       const arrow = new THREE.ArrowHelper(dir, at, length, axisColours[k], length * 0.25, length * 0.12);
       // Only the cones are clickable: a line's pick threshold is in world units, too coarse here.
       arrow.cone.userData.axis = k;
-      arrow.traverse((o) => { if (o.material) { o.material.depthTest = false; o.material.transparent = true; } o.renderOrder = 10; });
+      arrow.traverse((o) => { if (o.material) { o.material.depthTest = false; o.material.transparent = true; glyphClipped(o.material); } o.renderOrder = 10; });
       if (sign < 0) arrow.traverse((o) => { if (o.material) o.material.opacity = 0.45; });
       pickGroup.add(arrow);
     }
@@ -532,7 +660,7 @@ function drawPick() {
   const edges = [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]].flatMap(([i, j]) => [...v[i], ...v[j]]);
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.Float32BufferAttribute(edges, 3));
-  const tet = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: 0x000000, depthTest: false, transparent: true }));
+  const tet = new THREE.LineSegments(g, glyphClipped(new THREE.LineBasicMaterial({ color: 0x000000, depthTest: false, transparent: true })));
   tet.renderOrder = 9;
   pickGroup.add(tet);
   requestRender();
@@ -555,13 +683,13 @@ function drawFrames(f, edge) {
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.BufferAttribute(seg, 3));
   g.setAttribute('color', new THREE.BufferAttribute(col, 3));
-  layers.frames.add(new THREE.LineSegments(g, new THREE.LineBasicMaterial({ vertexColors: true, transparent: true, opacity: 0.8 })));
+  layers.frames.add(new THREE.LineSegments(g, clipped(new THREE.LineBasicMaterial({ vertexColors: true, transparent: true, opacity: 0.8 }))));
   requestRender();
 }
 
 let previewInFlight = null, previewQueued = null;
 async function previewSheet(cmd) {
-  if (busy) { showMessage('a command is running'); return; }
+  if (busy) { showBusyMessage('a command is running: wait for it to finish (or Cancel it)'); return; }
   if (previewInFlight) { previewQueued = cmd; return previewInFlight; }  // keep only the latest choice
   const run = async () => {
     const t0 = performance.now();
@@ -675,15 +803,27 @@ function buildBlocks() {
   g.setAttribute('position', new THREE.Float32BufferAttribute(pos, 3));
   g.setAttribute('color', new THREE.Float32BufferAttribute(col, 3));
   g.computeVertexNormals();
-  layers.blocks.add(new THREE.Mesh(g, new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.7, side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 })));
+  layers.blocks.add(new THREE.Mesh(g, clipped(new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.7, side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 }))));
   const eg = new THREE.BufferGeometry();
   eg.setAttribute('position', new THREE.Float32BufferAttribute(edges, 3));
-  layers.blocks.add(new THREE.LineSegments(eg, new THREE.LineBasicMaterial({ color: 0x1d2330 })));
+  layers.blocks.add(new THREE.LineSegments(eg, clipped(new THREE.LineBasicMaterial({ color: 0x1d2330 }))));
   requestRender();
 }
-// New blocks (or hexes) sit inside the part: the layers that would hide them are switched off.
+// New blocks (or hexes) sit inside the part: the layers that would hide them are switched off, and
+// back on when those go (undo) or when a new sheet is accepted.
+const autoHidden = new Set();
 function showOnly(hidden) {
-  for (const name of hidden) { const box = document.querySelector(`[data-layer="${name}"]`); if (box) box.checked = false; }
+  for (const name of hidden) {
+    const box = document.querySelector(`[data-layer="${name}"]`);
+    if (box?.checked) { box.checked = false; autoHidden.add(name); }
+  }
+}
+function restoreLayers(names = [...autoHidden], force = false) {
+  for (const name of names) {
+    const box = document.querySelector(`[data-layer="${name}"]`);
+    if (box && (force || autoHidden.has(name))) box.checked = true;
+    autoHidden.delete(name);
+  }
 }
 async function loadBlocks() {
   blockData = await getBuffer('/api/blocks');
@@ -805,6 +945,10 @@ async function applyState(s) {
   if (modelKey !== loadedKeys.model) {
     loadedKeys.model = modelKey;
     pick = null; drawPick(); clearPreview();
+    app.chosenAxis = undefined;
+    $('pick-info').textContent = pickHint;
+    $('pick-info').className = 'info';
+    if (!modelKey) { $('model-name').textContent = ''; $('model-info').textContent = ''; document.title = 'dualblock'; }
     if (modelKey) await loadBoundary(); else { disposeGroup(layers.boundary); disposeGroup(layers.curves); model = null; }
     for (const k of ['frames', 'zones', 'blocks', 'hex']) loadedKeys[k] = undefined;
     disposeGroup(layers.frames);
@@ -829,31 +973,58 @@ async function applyState(s) {
   const zonesKey = s.check ? keyOf([framesKey, r.sheets?.map((x) => x.id), r.validity]) : null;
   if (zonesKey !== loadedKeys.zones) {
     loadedKeys.zones = zonesKey;
-    if (zonesKey) await loadZones(); else { zoneData = null; buildZones(); }
+    if (zonesKey) await loadZones(); else { clearFocus(false); zoneData = null; buildZones(); }
     showValidity(r.validity);
   }
   const blocksKey = s.blocks ? keyOf([zonesKey, r.blocks]) : null;
   if (blocksKey !== loadedKeys.blocks) {
     loadedKeys.blocks = blocksKey;
-    if (blocksKey) await loadBlocks(); else { blockData = null; buildBlocks(); $('blocks-info').textContent = ''; }
+    if (blocksKey) await loadBlocks(); else { blockData = null; buildBlocks(); $('blocks-info').textContent = ''; restoreLayers(); }
   }
   const hexKey = s.hex ? keyOf([blocksKey, r.hex]) : null;
   if (hexKey !== loadedKeys.hex) {
     loadedKeys.hex = hexKey;
-    if (hexKey) await loadHex(); else { hexData = null; buildHex(); $('hex-info').textContent = ''; $('histogram').innerHTML = ''; }
+    if (hexKey) await loadHex(); else {
+      hexData = null; buildHex(); $('hex-info').textContent = ''; $('histogram').innerHTML = '';
+      restoreLayers(blockData ? ['blocks'] : undefined);
+    }
   }
   if (!s.preview && preview) clearPreview();
+  showHistory(s.history);
   for (const name of Object.keys(layers)) if (name !== 'boundary') layers[name].visible = layerVisible(name);
   layers.boundary.visible = layerVisible('boundary') && !(zoneData && layerVisible('zones'));
   updateButtons();
   requestRender();
   app.stateVersion++;
 }
+// The steps undo and redo would take: done ones, newest last, then the undone ones (greyed).
+function showHistory(history) {
+  const ol = $('history');
+  ol.innerHTML = '';
+  for (const h of history?.undo ?? []) {
+    const li = document.createElement('li');
+    li.textContent = h.label;
+    ol.appendChild(li);
+  }
+  ol.lastElementChild?.classList.add('current');
+  for (const h of history?.redo ?? []) {
+    const li = document.createElement('li');
+    li.textContent = h.label;
+    li.className = 'undone';
+    li.title = 'undone: Redo brings it back';
+    ol.appendChild(li);
+  }
+  $('history-box').querySelector('summary').textContent = `History (${history?.undo?.length ?? 0} steps)`;
+}
 function layerVisible(name) { return document.querySelector(`[data-layer="${name}"]`)?.checked ?? true; }
 function updateButtons() {
   const has = (k) => Boolean(state?.[k]);
   $('undo').disabled = busy || !state?.can_undo;
   $('redo').disabled = busy || !state?.can_redo;
+  // The buttons say what they will do: "Undo sheet #5", "Redo check".
+  const undoStep = state?.history?.undo?.at(-1), redoStep = state?.history?.redo?.[0];
+  $('undo').textContent = undoStep ? `Undo ${undoStep.label}` : 'Undo';
+  $('redo').textContent = redoStep ? `Redo ${redoStep.label}` : 'Redo';
   $('accept').disabled = busy || !preview;
   $('discard').disabled = busy || !preview;
   $('frame').disabled = busy || !has('model');
@@ -881,7 +1052,13 @@ canvas.addEventListener('pointerup', async (e) => {
   await pickAt(hit.point.toArray(), hit);
 });
 
+// Loading replaces the session: asked first when it has sheets (undo brings it back, but few know).
+function confirmReplace() {
+  const n = state?.report?.sheets?.length ?? 0;
+  return n === 0 || window.confirm(`Loading replaces this session and its ${n} sheet${n > 1 ? 's' : ''} (Undo brings them back). Load?`);
+}
 async function loadDemo() {
+  if (!confirmReplace()) return;
   const tets = Number($('demo-tets').value) || 30000;
   const r = await command('/api/load_demo', { tets }, 'load demo');
   if (r && $('auto-frame').checked) await command('/api/frame', {}, 'frame');
@@ -889,6 +1066,7 @@ async function loadDemo() {
 async function loadPath() {
   const path = $('load-path').value.trim();
   if (!path) { showMessage('type a model path (relative to the working folder)'); return; }
+  if (!confirmReplace()) return;
   const tets = Number($('demo-tets').value);
   const r = await command('/api/load', tets > 0 && !/\.(msh|vtk|mesh)$/i.test(path) ? { path, tets } : { path }, 'load');
   if (r && $('auto-frame').checked) await command('/api/frame', {}, 'frame');
@@ -908,7 +1086,7 @@ async function saveJournal() {
 }
 async function runHex() {
   const cells = Number($('hex-cells').value) || 4;
-  await command('/api/hex', { cells }, 'hex mesh');
+  await stageCommand('/api/hex', { cells }, 'hex mesh');
 }
 async function runExport() {
   const path = $('export-path').value.trim();
@@ -936,8 +1114,17 @@ $('accept').addEventListener('click', accept);
 $('discard').addEventListener('click', discard);
 $('undo').addEventListener('click', () => command('/api/undo', {}, 'undo'));
 $('redo').addEventListener('click', () => command('/api/redo', {}, 'redo'));
-$('check').addEventListener('click', () => command('/api/check', $('relax').checked ? { relax_3_5: true } : {}, 'check'));
-$('blocks').addEventListener('click', () => command('/api/blocks', {}, 'blocks'));
+// A stage asked again with nothing changed keeps its results (and those after it): say so.
+async function stageCommand(path, body, label) {
+  const r = await command(path, body, label);
+  if (r && r.changed === false) showMessage(`${label}: nothing changed since the last ${label}; its results (and the later ones) stay`, true);
+  return r;
+}
+$('check').addEventListener('click', () => stageCommand('/api/check', $('relax').checked ? { relax_3_5: true } : {}, 'check'));
+$('blocks').addEventListener('click', () => stageCommand('/api/blocks', {}, 'blocks'));
+$('cancel').addEventListener('click', async () => {
+  try { await postJson('/api/cancel'); setStatus('cancelling…'); } catch (e) { showMessage(e.message); }
+});
 $('explode').addEventListener('input', buildBlocks);
 $('hex').addEventListener('click', runHex);
 $('export').addEventListener('click', runExport);
@@ -946,6 +1133,7 @@ $('help-button').addEventListener('click', () => toggleHelp());
 $('help-close').addEventListener('click', () => toggleHelp(false));
 for (const box of document.querySelectorAll('[data-layer]'))
   box.addEventListener('change', () => {
+    autoHidden.delete(box.dataset.layer);
     for (const name of Object.keys(layers)) layers[name].visible = layerVisible(name);
     layers.boundary.visible = layerVisible('boundary') && !(zoneData && layerVisible('zones'));
     requestRender();
@@ -953,7 +1141,8 @@ for (const box of document.querySelectorAll('[data-layer]'))
 
 window.addEventListener('keydown', (e) => {
   const typing = ['INPUT', 'SELECT', 'TEXTAREA'].includes(document.activeElement?.tagName) && document.activeElement.type !== 'checkbox' && document.activeElement.type !== 'range';
-  if (e.key === 'Escape') { if (!$('help').hidden) toggleHelp(false); else discard(); return; }
+  if (e.key === 'Escape') { if (!$('help').hidden) toggleHelp(false); else if (!preview && app.focus) clearFocus(); else discard(); return; }
+  if (typing && e.key === 'Enter') { e.preventDefault(); enterInBox(document.activeElement); return; }
   if (typing) return;
   const mod = e.ctrlKey || e.metaKey;
   if (mod && (e.key === 'z' || e.key === 'Z')) {
@@ -973,9 +1162,21 @@ window.addEventListener('keydown', (e) => {
   else if (e.key === 'h' || e.key === 'H' || e.key === '?') toggleHelp();
 });
 
+// Enter in a box: the box's own action (load, export, a boundary sheet with the new choices), else it
+// accepts the preview as anywhere on the page, and says so.
+function enterInBox(box) {
+  const boundaryBoxes = ['boundary-offset', 'boundary-surfaces'];
+  box.blur();
+  if (box.id === 'load-path') loadPath();
+  else if (box.id === 'export-path') runExport();
+  else if (boundaryBoxes.includes(box.id) && pick && keyOf(boundaryCommand(pick.surfacePoint)) !== keyOf(preview?.command)) chooseBoundary();
+  else if (preview) { showMessage('Enter: the preview is accepted (the box was left)', true); accept(); }
+  else showMessage('Enter accepts a sheet preview; there is none (pick the part, then an axis)');
+}
+
 // For tests and benchmarks: read-only views and the screen position of a world point.
 const app = {
-  stats, timings: [], picks: 0, stateVersion: 0, lastError: null,
+  stats, timings: [], picks: 0, stateVersion: 0, lastError: null, progressShown: [], focus: null, pickOccluded: undefined,
   get state() { return state; },
   get busy() { return busy; },
   get preview() { return preview; },
@@ -992,6 +1193,22 @@ const app = {
   // Benchmarks: the same path as a click (pick, then an axis), without the ray cast.
   pickAt: (at) => pickAt(at),
   chooseAxis: (k) => chooseAxis(k),
+  sheetColour: (id) => sheetColour(id).toArray(),
+  runCommand: (path, body) => command(path, body),
+  progressText: (p) => progressText(p),
+  // Looks at the part from direction `dir` (world), as a standard view does.
+  viewFrom: (dir) => viewFrom(new THREE.Vector3(...dir)),
+  // Drawn materials the clipping plane does not cut while it is on (none should be).
+  unclippedMaterials() {
+    const names = [];
+    if (!clipOn) return names;
+    scene.traverse((o) => {
+      // The section is the cut itself; markers say where a violation is, wherever it is.
+      if (!o.material || !o.visible || o.parent === markerGroup || o.parent === sectionGroup) return;
+      if (!(o.material.clippingPlanes?.length > 0)) names.push(o.parent?.name || o.type);
+    });
+    return names;
+  },
   triangleVertices(face) {
     if (!model) return null;
     return [0, 1, 2].map((k) => model.triangles[3 * face + k]);
@@ -1000,6 +1217,10 @@ const app = {
 window.dualblock = app;
 
 (async () => {
-  try { await applyState(await getJson('/api/state')); } catch (e) { showMessage(`cannot reach the server: ${e.message}`); }
+  try {
+    await applyState(await getJson('/api/state'));
+    // The server holds a preview from before a reload: trace it again (the same sheet), so Enter accepts it.
+    if (state?.preview && state.preview_command && !preview) await previewSheet(state.preview_command);
+  } catch (e) { showMessage(`cannot reach the server: ${e.message}`); }
   app.ready = true;
 })();

@@ -173,6 +173,11 @@ TEST_F(DemoApi, BoundaryBufferIsTheMeshBoundary) {
   // The demo part is the box [0,4]x[0,2]x[0,1].
   for (float x : b.f32("positions")) ASSERT_TRUE(x >= -1e-4f && x <= 4 + 1e-4f);
   EXPECT_GT(b.count("segments"), 0u);
+  // One position per CAD vertex: the box's 8 corners are among them, on the box.
+  const std::size_t geom_vertices = s["report"]["geometry"]["vertices"];
+  ASSERT_EQ(b.count("geom_vertices"), 3 * geom_vertices);
+  EXPECT_GE(geom_vertices, 8u);
+  for (float x : b.f32("geom_vertices")) ASSERT_TRUE(x >= -1e-4f && x <= 4 + 1e-4f);
 }
 
 TEST_F(DemoApi, SingularLinesAsPolylines) {
