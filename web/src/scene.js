@@ -1,0 +1,144 @@
+// The 3D view: renderer, camera and controls, the layer groups, the clipping plane, drawing on demand.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { $ } from './session.js';
+
+export const canvas = $('canvas');
+export const renderer = new THREE.WebGLRenderer({ canvas, antialias: true });
+renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+renderer.localClippingEnabled = true;
+renderer.setClearColor(0xf4f6f9);
+export const scene = new THREE.Scene();
+export const camera = new THREE.PerspectiveCamera(40, 1, 0.001, 1000);
+camera.up.set(0, 0, 1);  // CAD parts are z-up
+export const controls = new OrbitControls(camera, canvas);
+controls.enableDamping = false;
+scene.add(new THREE.AmbientLight(0xffffff, 0.55));
+export const headLight = new THREE.DirectionalLight(0xffffff, 1.6);
+camera.add(headLight);
+headLight.position.set(0.3, 0.6, 1);
+scene.add(camera);
+
+export const layers = {};
+for (const name of ['boundary', 'curves', 'singularities', 'frames', 'sheets', 'zones', 'blocks', 'hex']) {
+  layers[name] = new THREE.Group();
+  layers[name].name = name;
+  scene.add(layers[name]);
+}
+export const pickGroup = new THREE.Group();
+export const previewGroup = new THREE.Group();
+export const sectionGroup = new THREE.Group();
+pickGroup.name = 'pick'; previewGroup.name = 'preview'; sectionGroup.name = 'section';
+scene.add(pickGroup, previewGroup, sectionGroup);
+
+export const clipPlane = new THREE.Plane(new THREE.Vector3(0, 0, 1), 0);
+// The clipping plane: on, and which side is kept.
+export const clip = { on: false, flip: false };
+export const clipping = () => (clip.on ? [clipPlane] : []);
+export const clippedMaterials = new Set();
+export function clipped(material) {
+  material.clippingPlanes = clipping();
+  clippedMaterials.add(material);
+  return material;
+}
+// The pick glyph is cut by the plane moved one arrow length away: a pick on the section keeps its
+// arrows whole, one in the part cut away is hidden.
+export const glyphPlane = new THREE.Plane(new THREE.Vector3(0, 0, 1), 0);
+export const glyphMaterials = new Set();
+export function glyphClipped(material) {
+  material.clippingPlanes = clip.on ? [glyphPlane] : [];
+  glyphMaterials.add(material);
+  return material;
+}
+
+// ---------- rendering on demand (software GL in tests: no busy loop) ----------
+export const stats = { frames: 0 };
+export let renderPending = false;
+export const afterRender = [];
+// Run before every frame: the part's opacity, the pick glyph's occlusion (sheets.js, picking.js).
+export const beforeRender = [];
+export function requestRender() {
+  if (renderPending) return;
+  renderPending = true;
+  requestAnimationFrame(() => {
+    renderPending = false;
+    for (const f of beforeRender) f();
+    renderer.render(scene, camera);
+    stats.frames++;
+    const now = performance.now();
+    for (const cb of afterRender.splice(0)) cb(now);
+  });
+}
+export const nextFrame = () => new Promise((resolve) => { afterRender.push(resolve); requestRender(); });
+controls.addEventListener('change', requestRender);
+export function resize() {
+  const { clientWidth: w, clientHeight: h } = canvas.parentElement;
+  renderer.setSize(w, h, false);
+  camera.aspect = w / Math.max(h, 1);
+  camera.updateProjectionMatrix();
+  requestRender();
+}
+window.addEventListener('resize', resize);
+resize();
+
+// ---------- the model ----------
+export let model = null;
+export function setModel(m) { model = m; }  // { bbox, diag, center, boundaryMesh, positions, triangles }
+export function disposeGroup(group) {
+  for (const child of [...group.children]) {
+    group.remove(child);
+    child.traverse((o) => {
+      o.geometry?.disposeBoundsTree?.();
+      o.geometry?.dispose();
+      if (o.material) { clippedMaterials.delete(o.material); glyphMaterials.delete(o.material); o.material.dispose(); }
+    });
+  }
+}
+
+export function fit() {
+  if (!model) return;
+  const dir = new THREE.Vector3(0.55, -0.8, 0.6).normalize();
+  controls.target.copy(model.center);
+  camera.position.copy(model.center).addScaledVector(dir, model.diag * 1.6);
+  camera.updateProjectionMatrix();
+  controls.update();
+  requestRender();
+}
+
+// The camera on the line from the part's centre along `dir`, at the fitting distance. z stays up
+// (the orbit controls keep their up): a view along z is nudged off the pole, +y at the top.
+export function viewFrom(dir) {
+  if (!model) return;
+  dir.normalize();
+  if (Math.abs(dir.z) > 0.999) dir.set(0, -1e-3, Math.sign(dir.z)).normalize();
+  controls.target.copy(model.center);
+  camera.position.copy(model.center).addScaledVector(dir, model.diag * 1.6);
+  camera.lookAt(model.center);
+  controls.update();
+  requestRender();
+}
+
+export function flyTo(point, distance = model ? model.diag * 0.45 : 1) {
+  const fromTarget = controls.target.clone(), fromPos = camera.position.clone();
+  const dir = fromPos.clone().sub(fromTarget).normalize();
+  const toTarget = new THREE.Vector3(...point);
+  const toPos = toTarget.clone().addScaledVector(dir, distance);
+  const start = performance.now();
+  const step = (now) => {
+    const t = Math.min(1, (now - start) / 400);
+    const s = t * t * (3 - 2 * t);
+    controls.target.lerpVectors(fromTarget, toTarget, s);
+    camera.position.lerpVectors(fromPos, toPos, s);
+    controls.update();
+    for (const f of beforeRender) f();
+    renderer.render(scene, camera);
+    stats.frames++;
+    if (t < 1) requestAnimationFrame(step);
+  };
+  requestAnimationFrame(step);
+}
+
+// A violation in focus: its zones in colour (the rest grey), the sheets bounding them see-through and
+// the others hidden so the zone shows, a marker where it is and on each CAD vertex it names.
+export const markerGroup = new THREE.Group();
+scene.add(markerGroup);
