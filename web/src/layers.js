@@ -2,7 +2,7 @@
 import * as THREE from 'three';
 import { getBuffer, postBuffer } from './api.js';
 import { $, app, showMessage, state } from './session.js';
-import { camera, clip, clipped, clippedMaterials, clipping, clipPlane, disposeGroup, fit, flyTo, glyphMaterials, glyphPlane, layers, model, requestRender, sectionGroup, setModel } from './scene.js';
+import { clip, clipped, clippedMaterials, clipping, clipPlane, disposeGroup, fit, flyTo, glyphMaterials, glyphPlane, layers, model, requestRender, sectionGroup, setDepthRange, setModel } from './scene.js';
 import { zoneColour } from './zones.js';
 import { glyphLength, pick } from './picking.js';
 
@@ -30,8 +30,7 @@ export async function loadBoundary() {
   setModel({ min, max, center: min.clone().add(max).multiplyScalar(0.5), diag: max.distanceTo(min), mesh, meta: b.meta,
             positions: b.arrays.positions, triangles: b.arrays.triangles, surfaceOf: b.arrays.surface,
             geomVertices: b.arrays.geom_vertices });
-  camera.near = model.diag / 1000;
-  camera.far = model.diag * 100;
+  setDepthRange(model.diag);
   const file = (state?.report?.model?.path ?? '').split(/[\\/]/).pop();
   const asked = [...(state?.history?.undo ?? [])].reverse().find((h) => h.command.cmd === 'load')?.command.tets;
   $('model-name').textContent = file ? `${file}` : '';
@@ -126,6 +125,7 @@ export async function loadSection() {
 
 // ---------- blocks ----------
 export let blockData = null;
+export const blockColour = (b) => new THREE.Color().setHSL(((b * 0.618) % 1), 0.45, 0.6);
 export const hexFaces = [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]];
 export function buildBlocks() {
   disposeGroup(layers.blocks);
@@ -144,7 +144,7 @@ export function buildBlocks() {
     c.multiplyScalar(1 / 8);
     const offset = c.clone().sub(all).multiplyScalar(explode);
     const q = p.map((x) => x.clone().sub(c).multiplyScalar(explode > 0 ? 0.96 : 1).add(c).add(offset));
-    const colour = new THREE.Color().setHSL(((b * 0.618) % 1), 0.45, 0.6);
+    const colour = blockColour(b);
     for (const f of hexFaces)
       for (const t of [[0, 1, 2], [0, 2, 3]])
         for (const i of t) { pos.push(...q[f[i]].toArray()); col.push(colour.r, colour.g, colour.b); }
@@ -239,6 +239,8 @@ export function buildHex() {
   }
   requestRender();
 }
+// The report's scaled-Jacobian histogram: a bar per bin with its count, the axes labelled; a click
+// on a bar highlights its hexes.
 export function drawHistogram(bins) {
   const div = $('histogram');
   div.innerHTML = '';
@@ -249,6 +251,7 @@ export function drawHistogram(bins) {
     bar.style.height = `${(100 * b.count) / max}%`;
     bar.title = `[${b.lo.toFixed(2)}, ${b.hi.toFixed(2)}): ${b.count} hexes`;
     bar.dataset.index = i;
+    if (b.count > 0) bar.innerHTML = `<span class="count">${b.count}</span>`;
     bar.addEventListener('click', () => {
       hexBin = hexBin?.index === i ? null : { ...b, index: i };
       buildHex();
@@ -256,6 +259,10 @@ export function drawHistogram(bins) {
     });
     div.appendChild(bar);
   });
+  $('histogram-y').textContent = bins.length ? `${max} hexes` : '';
+  const lo = bins[0]?.lo, hi = bins.at(-1)?.hi;
+  $('histogram-x').innerHTML = bins.length
+    ? `<span>${lo}</span><span>scaled Jacobian per hex (red: inverted, ≤ 0)</span><span>${hi}</span>` : '';
 }
 export async function loadHex() {
   hexData = await getBuffer('/api/hex');
@@ -298,6 +305,6 @@ export function clearHex() {
   hexData = null;
   buildHex();
   $('hex-info').textContent = '';
-  $('histogram').innerHTML = '';
+  drawHistogram([]);
   restoreLayers(blockData ? ['blocks'] : undefined);
 }

@@ -4,12 +4,12 @@ import * as THREE from 'three';
 import { computeBoundsTree, disposeBoundsTree, acceleratedRaycast } from 'three-mesh-bvh';
 import { getJson, getText, postJson } from './api.js';
 import { $, app, busy, command, hooks, keyOf, layerVisible, progressText, setState, setStatus, showMessage, state } from './session.js';
-import { camera, canvas, clip, disposeGroup, fit, layers, markerGroup, model, pickGroup, requestRender, scene, sectionGroup, setModel, stats, viewFrom } from './scene.js';
+import { camera, canvas, clip, disposeGroup, fit, layers, markerGroup, model, pickGroup, requestRender, scene, sectionGroup, setModel, setOrthographic, stats, viewFrom } from './scene.js';
 import { autoHidden, buildBlocks, clearBlocks, clearHex, loadBlocks, loadBoundary, loadHex, loadSingularities, showCadDefects, toggleClipFlip, updateClip } from './layers.js';
 import { clearFocus, clearZones, loadZones, showValidity, zoneData } from './zones.js';
 import { hiddenSheets, sheetColour, sheetMeshes, syncSheets } from './sheets.js';
-import { accept, boundaryCommand, chooseAxis, chooseBoundary, choosePlane, clearPick, clearPreview, discard, pick, pickAt, pickHint, preview, previewSheet, raycaster, scanAxis, screenRay, surfaceHit } from './picking.js';
-import { showHistory, updateButtons } from './panels.js';
+import { accept, boundaryCommand, chooseAxis, chooseWorldAxis, chooseBoundary, choosePlane, clearPick, clearPreview, discard, pick, pickAt, pickHint, preview, previewSheet, raycaster, scanAxis, screenRay, surfaceHit } from './picking.js';
+import { showHistory, updateButtons, updateLegend } from './panels.js';
 import './style.css';
 
 THREE.BufferGeometry.prototype.computeBoundsTree = computeBoundsTree;
@@ -74,6 +74,7 @@ async function applyState(s) {
   for (const name of Object.keys(layers)) if (name !== 'boundary') layers[name].visible = layerVisible(name);
   layers.boundary.visible = layerVisible('boundary') && !(zoneData && layerVisible('zones'));
   updateButtons();
+  updateLegend();
   requestRender();
   app.stateVersion++;
 }
@@ -142,6 +143,8 @@ $('load-demo').addEventListener('click', loadDemo);
 $('load').addEventListener('click', loadPath);
 $('frame').addEventListener('click', () => command('/api/frame', {}, 'frame'));
 $('fit').addEventListener('click', fit);
+for (const b of document.querySelectorAll('[data-view]')) b.addEventListener('click', () => viewFrom(new THREE.Vector3(...b.dataset.view.split(',').map(Number))));
+$('ortho').addEventListener('change', () => setOrthographic($('ortho').checked));
 $('clip').addEventListener('change', updateClip);
 $('clip-axis').addEventListener('change', updateClip);
 $('clip-offset').addEventListener('input', updateClip);
@@ -176,6 +179,7 @@ for (const box of document.querySelectorAll('[data-layer]'))
     autoHidden.delete(box.dataset.layer);
     for (const name of Object.keys(layers)) layers[name].visible = layerVisible(name);
     layers.boundary.visible = layerVisible('boundary') && !(zoneData && layerVisible('zones'));
+    updateLegend();
     requestRender();
   });
 
@@ -193,11 +197,13 @@ window.addEventListener('keydown', (e) => {
   if (mod && e.key === 'y') { e.preventDefault(); if (state?.can_redo) command('/api/redo', {}, 'redo'); return; }
   if (mod) return;
   if (['1', '2', '3'].includes(e.key)) { e.preventDefault(); chooseAxis(Number(e.key) - 1); }
+  else if (['x', 'y', 'z', 'X', 'Y', 'Z'].includes(e.key)) { e.preventDefault(); chooseWorldAxis('xyz'.indexOf(e.key.toLowerCase())); }
   else if (e.key === 's' || e.key === 'S') { e.preventDefault(); scanAxis(); }
   else if (e.key === 'b' || e.key === 'B') chooseBoundary();
   else if (e.key === 'p' || e.key === 'P') choosePlane();
   else if (e.key === 'Enter') { e.preventDefault(); accept(); }  // not also a click on the focused button
   else if (e.key === 'f' || e.key === 'F') fit();
+  else if (e.key === 'o' || e.key === 'O') { $('ortho').checked = !$('ortho').checked; setOrthographic($('ortho').checked); }
   else if (e.key === 'c' || e.key === 'C') { $('clip').checked = !$('clip').checked; updateClip(); }
   else if (e.key === 'h' || e.key === 'H' || e.key === '?') toggleHelp();
 });
@@ -234,6 +240,8 @@ Object.defineProperties(app, Object.getOwnPropertyDescriptors({
   pickAt: (at) => pickAt(at),
   chooseAxis: (k) => chooseAxis(k),
   sheetColour: (id) => sheetColour(id).toArray(),
+  get cameraType() { return camera.type; },
+  pickLabels: () => pickGroup.children.filter((o) => o.userData.label).map((o) => o.userData.label),
   runCommand: (path, body) => command(path, body),
   progressText: (p) => progressText(p),
   // Looks at the part from direction `dir` (world), as a standard view does.

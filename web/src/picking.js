@@ -51,7 +51,7 @@ export async function pickAt(point, hit = {}) {
     const lines = [`tet ${p.tet}${p.singular ? ' (singular: pick elsewhere)' : ''}${hit.face !== undefined ? `, ${hit.kind} triangle ${hit.face}` : ''}` +
                    `${surface !== undefined ? `, surface ${surface}` : ''}`,
                    `at (${p.at.map((x) => x.toFixed(3)).join(', ')})`, `axes: ${axisLabels(p.axes)}`,
-                   'choose an axis: click an arrow or press 1, 2, 3; B: boundary sheet; S: scan the axis'];
+                   'choose an axis: click an arrow, press 1, 2, 3, or X, Y, Z for the one nearest that world axis; B: boundary sheet; S: scan the axis'];
     $('pick-info').textContent = lines.join('\n');
     $('pick-info').className = 'info' + (p.singular ? ' bad' : '');
     const f = await postBuffer('/api/frames', { at: p.at, radius: 3.5 * p.edge_length, max: 400 });
@@ -62,6 +62,40 @@ export async function pickAt(point, hit = {}) {
 }
 
 // "1 ~ +x (2.1 deg), ...": each arrow's nearest world axis, as the report's start.axes names it.
+// Each frame axis's nearest world axis ({ j, sign, deg }): what the arrows, buttons and X/Y/Z keys say.
+export function nearestWorld(a) {
+  let j = 0;
+  for (let i = 1; i < 3; ++i) if (Math.abs(a[i]) > Math.abs(a[j])) j = i;
+  return { j, sign: a[j] < 0 ? '-' : '+', deg: (Math.acos(Math.min(1, Math.abs(a[j]) / Math.hypot(...a))) * 180) / Math.PI };
+}
+export const axisText = (a, k) => { const w = nearestWorld(a); return `${k + 1} ${'xyz'[w.j]} ${w.deg.toFixed(0)}°`; };
+// A label that keeps its size on screen, drawn over everything (but cut like the glyph).
+function textSprite(text, colour) {
+  const c = document.createElement('canvas');
+  const ctx = c.getContext('2d');
+  ctx.font = 'bold 28px system-ui, sans-serif';
+  c.width = Math.ceil(ctx.measureText(text).width) + 12;
+  c.height = 38;
+  ctx.font = 'bold 28px system-ui, sans-serif';
+  ctx.fillStyle = '#ffffffe6';
+  ctx.fillRect(0, 0, c.width, c.height);
+  ctx.fillStyle = `#${new THREE.Color(colour).getHexString()}`;
+  ctx.fillText(text, 6, 29);
+  const texture = new THREE.CanvasTexture(c);
+  texture.colorSpace = THREE.SRGBColorSpace;  // the canvas's colours, not washed out
+  const sprite = new THREE.Sprite(glyphClipped(new THREE.SpriteMaterial({ map: texture, depthTest: false, transparent: true, sizeAttenuation: false })));
+  sprite.scale.set((0.032 * c.width) / c.height, 0.032, 1);
+  sprite.renderOrder = 11;
+  sprite.userData.label = text;
+  return sprite;
+}
+// The frame axis nearest world axis j (the X, Y, Z keys).
+export function chooseWorldAxis(j) {
+  if (!pick?.axes) { showMessage('pick a point on the part first'); return; }
+  let k = 0;
+  for (let i = 1; i < 3; ++i) if (Math.abs(pick.axes[i][j]) > Math.abs(pick.axes[k][j])) k = i;
+  return chooseAxis(k);
+}
 export function axisLabels(axes) {
   return (axes ?? []).map((a, k) => {
     let j = 0;
@@ -139,6 +173,9 @@ export function drawPick() {
       if (sign < 0) arrow.traverse((o) => { if (o.material) o.material.opacity = 0.45; });
       pickGroup.add(arrow);
     }
+    const label = textSprite(axisText(a, k), axisColours[k]);
+    label.position.copy(at).addScaledVector(new THREE.Vector3(...a), length * 1.15);
+    pickGroup.add(label);
   });
   const v = pick.tet_vertices;
   const edges = [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]].flatMap(([i, j]) => [...v[i], ...v[j]]);

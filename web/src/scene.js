@@ -9,8 +9,14 @@ renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
 renderer.localClippingEnabled = true;
 renderer.setClearColor(0xf4f6f9);
 export const scene = new THREE.Scene();
-export const camera = new THREE.PerspectiveCamera(40, 1, 0.001, 1000);
-camera.up.set(0, 0, 1);  // CAD parts are z-up
+const perspective = new THREE.PerspectiveCamera(40, 1, 0.001, 1000);
+// Orthographic: its frustum is as high as the perspective view's at the distance fitting the part
+// (set on load), and zoom does the rest.
+const orthographic = new THREE.OrthographicCamera(-1, 1, 1, -1, 0.001, 1000);
+orthographic.userData.height = 1;
+perspective.up.set(0, 0, 1);  // CAD parts are z-up
+orthographic.up.set(0, 0, 1);
+export let camera = perspective;
 export const controls = new OrbitControls(camera, canvas);
 controls.enableDamping = false;
 scene.add(new THREE.AmbientLight(0xffffff, 0.55));
@@ -74,9 +80,41 @@ controls.addEventListener('change', requestRender);
 export function resize() {
   const { clientWidth: w, clientHeight: h } = canvas.parentElement;
   renderer.setSize(w, h, false);
-  camera.aspect = w / Math.max(h, 1);
-  camera.updateProjectionMatrix();
+  const aspect = w / Math.max(h, 1);
+  perspective.aspect = aspect;
+  perspective.updateProjectionMatrix();
+  const half = orthographic.userData.height / 2;
+  Object.assign(orthographic, { left: -half * aspect, right: half * aspect, top: half, bottom: -half });
+  orthographic.updateProjectionMatrix();
   requestRender();
+}
+const tanHalfFov = () => Math.tan(THREE.MathUtils.degToRad(perspective.fov / 2));
+// Near and far planes for a part of this diagonal; the orthographic frustum fits it at 1.6 diagonals.
+export function setDepthRange(diag) {
+  for (const c of [perspective, orthographic]) { c.near = diag / 1000; c.far = diag * 100; }
+  orthographic.userData.height = 2 * 1.6 * diag * tanHalfFov();
+  resize();
+}
+export function setOrthographic(on) {
+  const to = on ? orthographic : perspective;
+  if (to === camera) return;
+  to.position.copy(camera.position);
+  to.quaternion.copy(camera.quaternion);
+  // The same size on screen at the target: zoom for the distance the perspective view was at.
+  if (on) orthographic.zoom = orthographic.userData.height / (2 * camera.position.distanceTo(controls.target) * tanHalfFov());
+  camera.remove(headLight);
+  scene.remove(camera);
+  to.add(headLight);
+  scene.add(to);
+  camera = to;
+  controls.object = to;
+  camera.updateProjectionMatrix();
+  controls.update();
+  requestRender();
+}
+// At `distance` from the target: the perspective camera moves, the orthographic one zooms too.
+function zoomFor(distance) {
+  if (camera === orthographic) { orthographic.zoom = orthographic.userData.height / (2 * distance * tanHalfFov()); camera.updateProjectionMatrix(); }
 }
 window.addEventListener('resize', resize);
 resize();
@@ -100,6 +138,7 @@ export function fit() {
   const dir = new THREE.Vector3(0.55, -0.8, 0.6).normalize();
   controls.target.copy(model.center);
   camera.position.copy(model.center).addScaledVector(dir, model.diag * 1.6);
+  zoomFor(model.diag * 1.6);
   camera.updateProjectionMatrix();
   controls.update();
   requestRender();
@@ -113,6 +152,7 @@ export function viewFrom(dir) {
   if (Math.abs(dir.z) > 0.999) dir.set(0, -1e-3, Math.sign(dir.z)).normalize();
   controls.target.copy(model.center);
   camera.position.copy(model.center).addScaledVector(dir, model.diag * 1.6);
+  zoomFor(model.diag * 1.6);
   camera.lookAt(model.center);
   controls.update();
   requestRender();
@@ -123,12 +163,17 @@ export function flyTo(point, distance = model ? model.diag * 0.45 : 1) {
   const dir = fromPos.clone().sub(fromTarget).normalize();
   const toTarget = new THREE.Vector3(...point);
   const toPos = toTarget.clone().addScaledVector(dir, distance);
+  const fromZoom = camera.zoom;
+  zoomFor(distance);
+  const toZoom = camera.zoom;
   const start = performance.now();
   const step = (now) => {
     const t = Math.min(1, (now - start) / 400);
     const s = t * t * (3 - 2 * t);
     controls.target.lerpVectors(fromTarget, toTarget, s);
     camera.position.lerpVectors(fromPos, toPos, s);
+    camera.zoom = fromZoom + (toZoom - fromZoom) * s;
+    camera.updateProjectionMatrix();
     controls.update();
     for (const f of beforeRender) f();
     renderer.render(scene, camera);

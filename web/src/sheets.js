@@ -2,7 +2,7 @@
 import * as THREE from 'three';
 import { getBuffer } from './api.js';
 import { $, app, command, layerVisible } from './session.js';
-import { beforeRender, clipped, disposeGroup, layers, previewGroup, requestRender } from './scene.js';
+import { beforeRender, clipped, disposeGroup, flyTo, layers, model, previewGroup, requestRender } from './scene.js';
 import { restoreLayers } from './layers.js';
 
 // Sheets lie inside the part: it turns translucent while any is shown.
@@ -48,23 +48,61 @@ export async function syncSheets(list) {
     group.visible = visible;
     sheetMeshes.set(s.id, { group, colour, visible });
   }
+  showSheetList(list);
+}
+
+// "⟂ +x (2.1°) at x = 0.470": the world axis nearest the sheet's normal at its pick, and where it is
+// along it; a boundary sheet names its offset.
+export function sheetWhere(s) {
+  const n = s.start?.normal, at = s.start?.at;
+  if (s.kind === 'boundary') return s.offset !== undefined ? `offset ${Number(s.offset).toPrecision(3)}` : '';
+  if (!n || !at) return '';
+  let j = 0;
+  for (let i = 1; i < 3; ++i) if (Math.abs(n[i]) > Math.abs(n[j])) j = i;
+  const deg = (Math.acos(Math.min(1, Math.abs(n[j]) / Math.hypot(...n))) * 180) / Math.PI;
+  return `⟂ ${'xyz'[j]} (${deg.toFixed(1)}°) at ${'xyz'[j]} = ${at[j].toPrecision(4)}`;
+}
+// Hover: the sheet stands out (opaque, lit), the others fade.
+function highlightSheet(id) {
+  app.hoveredSheet = id;
+  for (const [other, entry] of sheetMeshes)
+    entry.group.traverse((o) => {
+      if (!o.material) return;
+      o.material.opacity = id === null ? 0.85 : other === id ? 1 : 0.2;
+      o.material.emissive?.setHex(other === id ? 0x333333 : 0x000000);
+    });
+  requestRender();
+}
+function showSheetList(list) {
   const ul = $('sheet-list');
   ul.innerHTML = '';
   for (const s of list) {
     const entry = sheetMeshes.get(s.id);
     const li = document.createElement('li');
     li.dataset.id = s.id;
+    const stops = s.stops?.length ?? 0;
     li.innerHTML = `<span class="swatch" style="background:#${entry.colour.getHexString()}"></span>
-      <input type="checkbox" ${entry.visible ? 'checked' : ''} title="visible">
-      <span class="name">#${s.id} ${s.kind}, ${s.tets} tets${s.status === 'stopped' ? ' <b class="bad">stopped</b>' : ''}${s.warnings?.length ? ' <b class="bad">⚠</b>' : ''}</span>
+      <label class="eye" title="show or hide this sheet"><input type="checkbox" ${entry.visible ? 'checked' : ''}></label>
+      <span class="name" title="fly to it"><b>#${s.id}</b> ${s.kind} sheet ${sheetWhere(s)}<br><span class="sub"> · ${s.tets.toLocaleString('en')} tets, ${s.status}` +
+      `${stops ? `, <b class="bad">${stops} stop${stops > 1 ? 's' : ''}</b>` : ''}${s.warnings?.length ? ' <b class="bad">⚠</b>' : ''}</span></span>
       <button title="Remove the sheet">✕</button>`;
-    const notes = [...(s.stops ?? []).map((x) => x.message), ...(s.warnings ?? [])];
+    const notes = [...(s.stops ?? []).map((x) => `${x.reason}: ${x.message}`), ...(s.warnings ?? [])];
     if (notes.length) li.title = notes.join('\n');
     li.querySelector('input').addEventListener('change', (e) => {
       entry.visible = e.target.checked;
       hiddenSheets[s.id] = !entry.visible;
       entry.group.visible = entry.visible;
       requestRender();
+    });
+    li.addEventListener('mouseenter', () => highlightSheet(s.id));
+    li.addEventListener('mouseleave', () => highlightSheet(null));
+    li.querySelector('.name').addEventListener('click', () => {
+      // The middle of the sheet's cuts, from far enough to see it whole.
+      const b = s.bbox;
+      const at = b ? [0, 1, 2].map((k) => (b[k] + b[k + 3]) / 2) : s.start.at;
+      const size = b ? Math.hypot(b[3] - b[0], b[4] - b[1], b[5] - b[2]) : 0;
+      flyTo(at, Math.max(size * 1.4, model ? model.diag * 0.5 : 1));
+      app.flewTo = at;
     });
     li.querySelector('button').addEventListener('click', () => command('/api/remove', { id: s.id }, `remove sheet ${s.id}`));
     ul.appendChild(li);

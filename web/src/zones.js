@@ -5,6 +5,7 @@ import { $, app, layerVisible } from './session.js';
 import { clip, clipped, disposeGroup, flyTo, layers, markerGroup, model, requestRender } from './scene.js';
 import { loadSection } from './layers.js';
 import { sheetMeshes } from './sheets.js';
+import { updateLegend } from './panels.js';
 
 // ---------- zones ----------
 export let zoneData = null;
@@ -104,6 +105,7 @@ export function focusOn(v, validity, index) {
   const at = vertices.filter((id) => gv && 3 * id + 2 < gv.length).flatMap((id) => [gv[3 * id], gv[3 * id + 1], gv[3 * id + 2]]);
   if (at.length) markerGroup.add(marker(at, 0xff8c00, 12));
   app.focus = { index, zones: [...v.zones], sheets: [...sheets], vertices, markers: 1 + at.length / 3 };
+  updateLegend();
   buildZones();
   if (clip.on) loadSection();
   requestRender();
@@ -118,6 +120,7 @@ export function clearFocus(rebuild = true) {
     entry.group.visible = entry.visible;
     entry.group.traverse((o) => { if (o.material) { o.material.opacity = 0.85; o.material.depthWrite = false; } });
   }
+  updateLegend();
   if (rebuild) { buildZones(); if (clip.on) loadSection(); requestRender(); }
 }
 
