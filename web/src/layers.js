@@ -3,7 +3,7 @@ import * as THREE from 'three';
 import { getBuffer, postBuffer } from './api.js';
 import { $, app, showMessage, state } from './session.js';
 import { clip, clipped, clippedMaterials, clipping, clipPlane, disposeGroup, fit, flyTo, glyphMaterials, glyphPlane, layers, model, requestRender, sectionGroup, setDepthRange, setModel } from './scene.js';
-import { zoneColour } from './zones.js';
+import { showWorstHexes, zoneColour } from './zones.js';
 import { glyphLength, pick } from './picking.js';
 
 export async function loadBoundary() {
@@ -237,6 +237,7 @@ export function buildHex() {
     layers.hex.add(new THREE.Points(pg, new THREE.PointsMaterial({ color: 0xd010c0, size: 6, sizeAttenuation: false, depthTest: false, transparent: true })));
     app.highlightedHexes = pts.length / 3;
   }
+  showWorstHexes(state.report.hex?.worst);  // their markers go with the hex layer
   requestRender();
 }
 // The report's scaled-Jacobian histogram: a bar per bin with its count, the axes labelled; a click
@@ -306,5 +307,6 @@ export function clearHex() {
   buildHex();
   $('hex-info').textContent = '';
   drawHistogram([]);
+  showWorstHexes([]);
   restoreLayers(blockData ? ['blocks'] : undefined);
 }

@@ -129,3 +129,34 @@ export function clearZones() {
   zoneData = null;
   buildZones();
 }
+
+// The report's ten worst hexes (hex.worst): listed under the hex mesh and drawn as markers with the
+// hex layer; a click flies to one and marks it larger.
+export function showWorstHexes(worst) {
+  const ul = $('worst-hexes');
+  ul.innerHTML = '';
+  for (const o of [...layers.hex.children]) if (o.userData.worst) { layers.hex.remove(o); o.geometry.dispose(); o.material.dispose(); }
+  app.worstMarkers = 0;
+  if (!worst?.length) return;
+  const dots = marker(worst.flatMap((w) => w.at), 0x7a1fa2, 9);
+  dots.userData.worst = true;
+  layers.hex.add(dots);
+  app.worstMarkers = worst.length;
+  worst.forEach((w, i) => {
+    const li = document.createElement('li');
+    li.textContent = `hex ${w.hex} (block ${w.block}): scaled Jacobian ${Number(w.scaled_jacobian).toFixed(3)}`;
+    li.className = w.scaled_jacobian <= 0 ? 'bad' : '';
+    li.title = 'Fly to it';
+    li.addEventListener('click', () => {
+      for (const o of [...layers.hex.children]) if (o.userData.chosen) { layers.hex.remove(o); o.geometry.dispose(); o.material.dispose(); }
+      const chosen = marker(w.at, 0xd0021b, 16);
+      chosen.userData.worst = chosen.userData.chosen = true;
+      layers.hex.add(chosen);
+      for (const x of ul.children) x.classList.toggle('sel', x === li);
+      flyTo(w.at, model ? model.diag * 0.6 : 1);
+      app.flewTo = w.at;
+      app.worstChosen = i;
+    });
+    ul.appendChild(li);
+  });
+}

@@ -73,6 +73,16 @@ test('cube: keys by world axis, sheet list, legends, views, cancel', async () =>
   const counts = (await page.locator('#histogram .count').allTextContents()).map(Number);
   assert.equal(counts.reduce((a, b) => a + b, 0), await app(() => window.dualblock.state.report.hex.cells));
   assert.equal(await page.textContent('#histogram-y'), `${Math.max(...counts)} hexes`);
+  // The report's worst hexes: listed, drawn as markers, a click flies to one.
+  const worst = await app(() => window.dualblock.state.report.hex.worst);
+  assert.ok(worst.length > 0);
+  assert.equal(await app(() => window.dualblock.worstMarkers), worst.length);
+  await page.click('#worst-box summary');
+  const worstRows = page.locator('#worst-hexes li');
+  assert.equal(await worstRows.count(), worst.length);
+  assert.match(await worstRows.first().textContent(), new RegExp(`^hex ${worst[0].hex} \\(block 0\\)`));
+  await worstRows.first().click();
+  assert.deepEqual(await app(() => window.dualblock.flewTo), worst[0].at);
 
   // Standard views and the orthographic camera.
   await page.click('[data-view="1,0,0"]');
