@@ -10,6 +10,7 @@ import { clearFocus, clearZones, loadZones, showValidity, zoneData } from './zon
 import { hiddenSheets, sheetColour, sheetMeshes, syncSheets } from './sheets.js';
 import { accept, boundaryCommand, chooseAxis, chooseWorldAxis, chooseBoundary, choosePlane, clearPick, clearPreview, discard, pick, pickAt, pickHint, preview, previewSheet, raycaster, scanAxis, screenRay, surfaceHit } from './picking.js';
 import { showHistory, updateButtons, updateLegend } from './panels.js';
+import { addSurfaceAt, hoverAt, resetEntities, showVertexIds } from './entities.js';
 import './style.css';
 
 THREE.BufferGeometry.prototype.computeBoundsTree = computeBoundsTree;
@@ -30,7 +31,7 @@ async function applyState(s) {
     $('pick-info').textContent = pickHint;
     $('pick-info').className = 'info';
     if (!modelKey) { $('model-name').textContent = ''; $('model-info').textContent = ''; document.title = 'dualblock'; }
-    if (modelKey) await loadBoundary(); else { disposeGroup(layers.boundary); disposeGroup(layers.curves); setModel(null); }
+    if (modelKey) { await loadBoundary(); resetEntities(); } else { disposeGroup(layers.boundary); disposeGroup(layers.curves); setModel(null); }
     for (const k of ['frames', 'zones', 'blocks', 'hex']) loadedKeys[k] = undefined;
     disposeGroup(layers.frames);
   }
@@ -84,6 +85,7 @@ canvas.addEventListener('pointerdown', (e) => { down = { x: e.clientX, y: e.clie
 canvas.addEventListener('pointerup', async (e) => {
   if (!down || down.button !== 0 || Math.hypot(e.clientX - down.x, e.clientY - down.y) > 4) return;
   down = null;
+  if (e.shiftKey) { addSurfaceAt(e.clientX, e.clientY); return; }
   screenRay(e.clientX, e.clientY);
   // An arrow first: it chooses the sheet normal.
   const arrowHit = raycaster.intersectObjects(pickGroup.children, true).find((h) => h.object.userData.axis !== undefined);
@@ -145,6 +147,7 @@ $('frame').addEventListener('click', () => command('/api/frame', {}, 'frame'));
 $('fit').addEventListener('click', fit);
 for (const b of document.querySelectorAll('[data-view]')) b.addEventListener('click', () => viewFrom(new THREE.Vector3(...b.dataset.view.split(',').map(Number))));
 $('ortho').addEventListener('change', () => setOrthographic($('ortho').checked));
+$('vertex-ids').addEventListener('change', () => showVertexIds($('vertex-ids').checked));
 $('clip').addEventListener('change', updateClip);
 $('clip-axis').addEventListener('change', updateClip);
 $('clip-offset').addEventListener('input', updateClip);
@@ -240,6 +243,7 @@ Object.defineProperties(app, Object.getOwnPropertyDescriptors({
   pickAt: (at) => pickAt(at),
   chooseAxis: (k) => chooseAxis(k),
   sheetColour: (id) => sheetColour(id).toArray(),
+  hoverAt: (x, y) => hoverAt(x, y),
   get cameraType() { return camera.type; },
   pickLabels: () => pickGroup.children.filter((o) => o.userData.label).map((o) => o.userData.label),
   runCommand: (path, body) => command(path, body),

@@ -70,7 +70,7 @@ export function nearestWorld(a) {
 }
 export const axisText = (a, k) => { const w = nearestWorld(a); return `${k + 1} ${'xyz'[w.j]} ${w.deg.toFixed(0)}°`; };
 // A label that keeps its size on screen, drawn over everything (but cut like the glyph).
-function textSprite(text, colour) {
+export function textSprite(text, colour) {
   const c = document.createElement('canvas');
   const ctx = c.getContext('2d');
   ctx.font = 'bold 28px system-ui, sans-serif';

@@ -1,4 +1,4 @@
-// The cube through the new controls: X/Y/Z keys and labelled arrows, the sheet list, legends, the
+// The cube through the new controls: hover and shift-click on surfaces, vertex ids, X/Y/Z keys and labelled arrows, the sheet list, legends, the
 // labelled histogram, standard views, the orthographic camera, Cancel.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -22,6 +22,23 @@ test('cube: keys by world axis, sheet list, legends, views, cancel', async () =>
   await page.click('#load');
   await page.waitForFunction(() => window.dualblock.state?.frames === true, null, { timeout: 120000 });
   await idle();
+
+  // Entities: hover names the surface under the cursor; shift-click adds it to the boundary sheet.
+  const top = await app((p) => window.dualblock.project(p), [0.5, 0.5, 1]);
+  await page.mouse.move(top.x, top.y);
+  await page.waitForFunction(() => window.dualblock.hovered?.surface !== undefined, null, { timeout: 5000 });
+  const surface = await app(() => window.dualblock.hovered.surface);
+  assert.match(await page.textContent('#hover'), new RegExp(`^surface ${surface}`));
+  await page.keyboard.down('Shift');
+  await page.mouse.click(top.x, top.y);
+  await page.keyboard.up('Shift');
+  assert.equal(await page.inputValue('#boundary-surfaces'), String(surface));
+  assert.equal(await app(() => window.dualblock.pick), null, 'a shift-click picks nothing');
+  await page.fill('#boundary-surfaces', '');
+  await page.check('#vertex-ids');
+  assert.equal(await app(() => window.dualblock.vertexLabels), await app(() => window.dualblock.state.report.geometry.vertices));
+  await page.uncheck('#vertex-ids');
+  await page.mouse.move(2, 2);
 
   // X, Y, Z: the frame axis nearest each world axis; the arrows and buttons name it with the angle.
   for (const [n, key] of ['x', 'y', 'z'].entries()) {
