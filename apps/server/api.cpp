@@ -526,6 +526,15 @@ const std::vector<Api::Route>& Api::routes() {
         {"POST", "/api/section", A::read, [](Api& api, RouteCall& c) { return api.section_view(c.body); }},
         {"GET", "/api/blocks", A::read, [](Api& api, RouteCall&) { return api.blocks_view(); }},
         {"GET", "/api/hex", A::read, [](Api& api, RouteCall&) { return api.hex_view(); }},
+        {"POST", "/api/hex_section", A::read,
+         [](Api& api, RouteCall& c) {
+           const HexStage* hex = api.session_->hex();
+           if (!hex) return error_response(409, "no hex mesh yet (run 'hex' first)");
+           const auto origin = vec3_field(c.body, "origin"), normal = vec3_field(c.body, "normal");
+           if (!origin || !normal || !(norm(*normal) > 0) || !std::isfinite(norm(*normal)))
+             return error_response(400, "'hex_section': 'origin' and a non-zero 'normal' must be three finite numbers each");
+           return binary_response(hex_section_buffer(hex->mesh, *origin, *normal));
+         }},
     };
     // State-changing commands, each through the session (and so into its journal).
     for (const auto& [path, cmd] : kCommandAliases) t.push_back({"POST", path, A::command, nullptr, cmd});

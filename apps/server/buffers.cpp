@@ -362,4 +362,36 @@ std::string hex_buffer(const HexMesh& hex, const std::vector<double>& sj, const 
   return w.finish();
 }
 
+std::string hex_section_buffer(const HexMesh& hex, const Vec3& origin, const Vec3& normal_in) {
+  const Vec3 n = normalized(normal_in);
+  // VTK hexahedron faces, outward for a positively oriented hex.
+  constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  std::vector<std::uint32_t> compact(hex.points.size(), kNone), quads, quad_hex;
+  std::vector<float> positions;
+  std::size_t cut = 0;
+  for (std::size_t h = 0; h < hex.hexes.size(); ++h) {
+    bool below = false, above = false;
+    for (std::uint32_t node : hex.hexes[h]) (dot(hex.points[node] - origin, n) < 0 ? below : above) = true;
+    if (!below || !above) continue;
+    ++cut;
+    for (const auto& f : kFaces) {
+      for (int k : f) {
+        const std::uint32_t node = hex.hexes[h][k];
+        if (compact[node] == kNone) {
+          compact[node] = static_cast<std::uint32_t>(positions.size() / 3);
+          push3(positions, hex.points[node]);
+        }
+        quads.push_back(compact[node]);
+      }
+      quad_hex.push_back(static_cast<std::uint32_t>(h));
+    }
+  }
+  BufferWriter w;
+  w.add("positions", positions);
+  w.add("quads", quads);
+  w.add("quad_hex", quad_hex);
+  w.meta() = {{"hexes", cut}};
+  return w.finish();
+}
+
 }  // namespace dualblock::server

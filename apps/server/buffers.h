@@ -79,6 +79,10 @@ std::string blocks_buffer(const BlockStructure& blocks, const nlohmann::json& su
 // scaled Jacobian f32 per hex (min over corners), hex centroids f32 x3; meta: histogram.
 std::string hex_buffer(const HexMesh& hex, const std::vector<double>& scaled_jacobian, const nlohmann::json& summary);
 
+// The hexes a plane cuts (corners on both sides), whole, for a section that shows the cells inside:
+// positions f32 x3, quads u32 x4 (6 per hex, outward), quad_hex u32; meta: {hexes}. Cost: O(#hexes).
+std::string hex_section_buffer(const HexMesh& hex, const Vec3& origin, const Vec3& normal);
+
 // Per-hex minimum scaled Jacobian over its 8 corners.
 std::vector<double> hex_scaled_jacobians(const HexMesh& hex);
 // 20 bins over [-1, 1]: {bins: [{lo, hi, count}], min, mean, inverted}.

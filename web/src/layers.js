@@ -1,7 +1,7 @@
 // The layers drawn from the server's buffers: part, singular lines, section, blocks, hex mesh.
 import * as THREE from 'three';
 import { getBuffer, postBuffer } from './api.js';
-import { $, app, showMessage, state } from './session.js';
+import { $, app, layerVisible, showMessage, state } from './session.js';
 import { clip, clipped, clippedMaterials, clipping, clipPlane, disposeGroup, fit, flyTo, glyphMaterials, glyphPlane, layers, model, requestRender, sectionGroup, setDepthRange, setModel } from './scene.js';
 import { showWorstHexes, zoneColour } from './zones.js';
 import { glyphLength, pick } from './picking.js';
@@ -99,6 +99,7 @@ export function updateClip() {
 export async function loadSection() {
   if (!clip.on || !model) return;
   const origin = clipPlane.normal.clone().multiplyScalar(-clipPlane.constant);
+  if (hexData && layerVisible('hex')) { await loadHexSection(origin); return; }
   try {
     const s = await postBuffer('/api/section', { origin: origin.toArray(), normal: clipPlane.normal.toArray() });
     disposeGroup(sectionGroup);
@@ -119,6 +120,41 @@ export async function loadSection() {
     mesh.name = 'section';
     mesh.userData.tet = s.arrays.tet;
     sectionGroup.add(mesh);
+    requestRender();
+  } catch (e) { showMessage(e.message); }
+}
+
+// With the hex mesh shown, the section is the hexes the plane cuts, whole, coloured by quality: the
+// cells inside, not only the shell.
+async function loadHexSection(origin) {
+  try {
+    const s = await postBuffer('/api/hex_section', { origin: origin.toArray(), normal: clipPlane.normal.toArray() });
+    disposeGroup(sectionGroup);
+    const { positions, quads, quad_hex: quadHex } = s.arrays;
+    const n = quadHex.length;
+    const pos = new Float32Array(18 * n), col = new Float32Array(18 * n), edges = new Float32Array(24 * n);
+    const c = new THREE.Color();
+    for (let q = 0; q < n; ++q) {
+      sjColour(hexData.arrays.jacobian[quadHex[q]], c);
+      [0, 1, 2, 0, 2, 3].forEach((k, i) => {
+        pos.set(positions.subarray(3 * quads[4 * q + k], 3 * quads[4 * q + k] + 3), 18 * q + 3 * i);
+        col.set([c.r, c.g, c.b], 18 * q + 3 * i);
+      });
+      for (let k = 0; k < 4; ++k) {
+        edges.set(positions.subarray(3 * quads[4 * q + k], 3 * quads[4 * q + k] + 3), 24 * q + 6 * k);
+        edges.set(positions.subarray(3 * quads[4 * q + (k + 1) % 4], 3 * quads[4 * q + (k + 1) % 4] + 3), 24 * q + 6 * k + 3);
+      }
+    }
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+    g.setAttribute('color', new THREE.BufferAttribute(col, 3));
+    g.computeVertexNormals();
+    const mesh = new THREE.Mesh(g, new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.8, side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 }));
+    mesh.name = 'hex section';
+    const eg = new THREE.BufferGeometry();
+    eg.setAttribute('position', new THREE.BufferAttribute(edges, 3));
+    sectionGroup.add(mesh, new THREE.LineSegments(eg, new THREE.LineBasicMaterial({ color: 0x2b3240, transparent: true, opacity: 0.6 })));
+    app.hexSection = s.meta.hexes;
     requestRender();
   } catch (e) { showMessage(e.message); }
 }
@@ -274,6 +310,7 @@ export async function loadHex() {
   $('hex-info').textContent = `${r.cells ?? hexData.meta.hexes} hexes, ${r.nodes ?? '?'} nodes; scaled Jacobian min ${f(r.min_scaled_jacobian ?? hexData.meta.histogram.min)}, mean ${f(r.mean_scaled_jacobian ?? hexData.meta.histogram.mean)}, inverted ${r.inverted ?? hexData.meta.histogram.inverted}`;
   drawHistogram(histogramBins(state.report.hex, hexData.meta));
   buildHex();
+  if (clip.on) loadSection();
 }
 
 // CAD defects found at load (report cad.defects): what, where (click to fly there), and the healing.
@@ -308,5 +345,6 @@ export function clearHex() {
   $('hex-info').textContent = '';
   drawHistogram([]);
   showWorstHexes([]);
+  if (clip.on) loadSection();
   restoreLayers(blockData ? ['blocks'] : undefined);
 }

@@ -5,7 +5,7 @@ import { computeBoundsTree, disposeBoundsTree, acceleratedRaycast } from 'three-
 import { getJson, getText, postJson } from './api.js';
 import { $, app, busy, command, hooks, keyOf, layerVisible, progressText, setState, setStatus, showMessage, state } from './session.js';
 import { camera, canvas, clip, disposeGroup, fit, layers, markerGroup, model, pickGroup, requestRender, scene, sectionGroup, setModel, setOrthographic, stats, viewFrom } from './scene.js';
-import { autoHidden, buildBlocks, clearBlocks, clearHex, loadBlocks, loadBoundary, loadHex, loadSingularities, showCadDefects, toggleClipFlip, updateClip } from './layers.js';
+import { autoHidden, buildBlocks, clearBlocks, clearHex, loadBlocks, loadBoundary, loadHex, loadSection, loadSingularities, showCadDefects, toggleClipFlip, updateClip } from './layers.js';
 import { clearFocus, clearZones, loadZones, showValidity, zoneData } from './zones.js';
 import { hiddenSheets, sheetColour, sheetMeshes, syncSheets } from './sheets.js';
 import { accept, boundaryCommand, chooseAxis, chooseWorldAxis, chooseBoundary, choosePlane, clearPick, clearPreview, discard, pick, pickAt, pickHint, preview, previewSheet, raycaster, scanAxis, screenRay, surfaceHit } from './picking.js';
@@ -182,6 +182,7 @@ for (const box of document.querySelectorAll('[data-layer]'))
     autoHidden.delete(box.dataset.layer);
     for (const name of Object.keys(layers)) layers[name].visible = layerVisible(name);
     layers.boundary.visible = layerVisible('boundary') && !(zoneData && layerVisible('zones'));
+    if (box.dataset.layer === 'hex' && clip.on) loadSection();  // the hex cells or the tets
     updateLegend();
     requestRender();
   });

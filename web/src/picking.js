@@ -30,6 +30,7 @@ export function surfaceHit() {
     }
   }
   for (const s of sectionGroup.children) {
+    if (!s.userData.tet) continue;  // the hex section: cells to look at, not tets to pick
     const h = raycaster.intersectObject(s, false)[0];
     if (h) hits.push({ point: h.point, normal: null, face: h.faceIndex, kind: 'section', distance: h.distance, tet: s.userData.tet[h.faceIndex] });
   }

@@ -1,5 +1,5 @@
 // The cube through the new controls: hover and shift-click on surfaces, vertex ids, X/Y/Z keys and labelled arrows, the sheet list, legends, the
-// labelled histogram, standard views, the orthographic camera, Cancel.
+// labelled histogram, the hex cells a clipping plane cuts, standard views, the orthographic camera, Cancel.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { openUi, changedPixels } from './harness.mjs';
@@ -100,6 +100,14 @@ test('cube: keys by world axis, sheet list, legends, views, cancel', async () =>
   assert.match(await worstRows.first().textContent(), new RegExp(`^hex ${worst[0].hex} \\(block 0\\)`));
   await worstRows.first().click();
   assert.deepEqual(await app(() => window.dualblock.flewTo), worst[0].at);
+
+  // Clipped with the hex mesh shown: the cells the plane cuts, whole (z = 0.49: the lower 4 of 8).
+  await page.fill('#clip-offset', '0.49');
+  await page.check('#clip');
+  await page.waitForFunction(() => window.dualblock.hexSection === 4, null, { timeout: 10000 });
+  const cells = await viewShot('hex-section');
+  assert.ok(cells.stats.colours > 10, JSON.stringify(cells.stats));
+  await page.uncheck('#clip');
 
   // Standard views and the orthographic camera.
   await page.click('[data-view="1,0,0"]');

@@ -410,6 +410,14 @@ TEST(ServerApi, CubeBlocksHexAndExport) {
   EXPECT_EQ(b.count("jacobian"), hexes);
   EXPECT_EQ(b.count("quad_hex"), 6u * 4u);
   for (float v : b.f32("jacobian")) EXPECT_GT(v, 0.0f);
+  // The hexes a plane cuts, whole: z = 0.49 crosses the lower layer of the 2 x 2 x 2 cells.
+  r = post(api, "/api/hex_section", {{"origin", {0, 0, 0.49}}, {"normal", {0, 0, 1}}});
+  ASSERT_EQ(r.status, 200) << r.body;
+  b = parse_buffer(r.body);
+  EXPECT_EQ(b.header["meta"]["hexes"], 4);
+  EXPECT_EQ(b.count("quads"), 4u * 6u * 4u);
+  EXPECT_EQ(b.count("positions"), 3u * 18u);  // a 3 x 3 x 2 grid of nodes
+  EXPECT_EQ(post(api, "/api/hex_section", {{"origin", {0, 0, 0.49}}, {"normal", {0, 0, 0}}}).status, 400);
   // Check after hex, nothing changed: the blocks and the hex mesh stay, and undo still undoes the hex.
   r = post(api, "/api/check");
   ASSERT_EQ(r.status, 200) << r.body;
