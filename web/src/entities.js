@@ -3,7 +3,7 @@
 // CAD vertices can carry their ids.
 import * as THREE from 'three';
 import { $, app, layerVisible, showMessage } from './session.js';
-import { canvas, clip, clipPlane, disposeGroup, model, requestRender, scene } from './scene.js';
+import { canvas, clippedAway, clipping, disposeGroup, model, requestRender, scene } from './scene.js';
 import { zoneData } from './zones.js';
 import { sheetMeshes } from './sheets.js';
 import { chooseBoundary, pick, preview, raycaster, screenRay, textSprite } from './picking.js';
@@ -39,7 +39,7 @@ function highlightSurface(surface) {
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
   const m = new THREE.MeshBasicMaterial({ color: 0x3b7de0, transparent: true, opacity: 0.35, side: THREE.DoubleSide, depthWrite: false,
-    polygonOffset: true, polygonOffsetFactor: -1, polygonOffsetUnits: -1, clippingPlanes: clip.on ? [clipPlane] : [] });
+    polygonOffset: true, polygonOffsetFactor: -1, polygonOffsetUnits: -1, clippingPlanes: clipping() });
   hoverGroup.add(new THREE.Mesh(g, m));
 }
 
@@ -47,7 +47,7 @@ function highlightSurface(surface) {
 function entitiesAt(clientX, clientY) {
   if (!model) return null;
   screenRay(clientX, clientY);
-  const hit = raycaster.intersectObject(model.mesh, false).find((h) => !(clip.on && clipPlane.distanceToPoint(h.point) < 0));
+  const hit = raycaster.intersectObject(model.mesh, false).find((h) => !clippedAway(h.point));
   if (!hit) return null;
   const out = { surface: model.surfaceOf?.[hit.faceIndex], face: hit.faceIndex };
   if (zoneData && layerVisible('zones')) out.zone = zoneData.arrays.zone[hit.faceIndex];

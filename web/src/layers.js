@@ -2,7 +2,7 @@
 import * as THREE from 'three';
 import { getBuffer, postBuffer } from './api.js';
 import { $, app, layerVisible, showMessage, state } from './session.js';
-import { clip, clipped, clippedMaterials, clipping, clipPlane, disposeGroup, fit, flyTo, glyphMaterials, glyphPlane, layers, model, requestRender, sectionGroup, setDepthRange, setModel } from './scene.js';
+import { applyClipping, clip, clipped, clipping, clipPlanes, disposeGroup, fit, flyTo, layers, model, requestRender, sectionGroup, setDepthRange, setModel } from './scene.js';
 import { showWorstHexes, zoneColour } from './zones.js';
 import { glyphLength, pick } from './picking.js';
 
@@ -75,88 +75,90 @@ export async function loadSingularities() {
 
 // ---------- clipping plane and section ----------
 export let sectionTimer = null;
-export function toggleClipFlip() { clip.flip = !clip.flip; updateClip(); }
+export function toggleClipFlip(k) { clip.flip[k] = !clip.flip[k]; updateClip(); }
 export function updateClip() {
   if (!model) return;
-  const axis = Number($('clip-axis').value);
-  const t = Number($('clip-offset').value);
-  const lo = model.min.getComponent(axis), hi = model.max.getComponent(axis);
-  const v = lo + t * (hi - lo);
-  // Keeps the side where n . p + constant >= 0: by default the part below the plane, which the
-  // default view (from above) then shows cut open.
-  const n = new THREE.Vector3().setComponent(axis, clip.flip ? 1 : -1);
-  clipPlane.set(n, clip.flip ? -v : v);
-  clip.on = $('clip').checked;
-  for (const m of clippedMaterials) { m.clippingPlanes = clipping(); m.needsUpdate = true; }
-  glyphPlane.copy(clipPlane);
-  glyphPlane.constant += pick ? glyphLength() : 0;
-  for (const m of glyphMaterials) { m.clippingPlanes = clip.on ? [glyphPlane] : []; m.needsUpdate = true; }
+  for (let k = 0; k < 3; ++k) {
+    const t = Number($(`clip-offset-${'xyz'[k]}`).value);
+    const lo = model.min.getComponent(k), hi = model.max.getComponent(k);
+    const v = lo + t * (hi - lo);
+    // Keeps the side where n . p + constant >= 0: by default the part below the plane, which the
+    // default view (from above) then shows cut open.
+    const n = new THREE.Vector3().setComponent(k, clip.flip[k] ? 1 : -1);
+    clipPlanes[k].set(n, clip.flip[k] ? -v : v);
+    clip.axes[k] = $(`clip-${'xyz'[k]}`).checked;
+  }
+  clip.on = clip.axes.some(Boolean);
+  applyClipping(pick ? glyphLength() : 0);
   clearTimeout(sectionTimer);
   if (!clip.on) { disposeGroup(sectionGroup); requestRender(); return; }
   sectionTimer = setTimeout(loadSection, 120);
   requestRender();
 }
+// A section per plane on, each cut by the other planes (three planes open a corner).
 export async function loadSection() {
   if (!clip.on || !model) return;
-  const origin = clipPlane.normal.clone().multiplyScalar(-clipPlane.constant);
-  if (hexData && layerVisible('hex')) { await loadHexSection(origin); return; }
+  const planes = clipping();
+  const hexes = hexData && layerVisible('hex');
   try {
-    const s = await postBuffer('/api/section', { origin: origin.toArray(), normal: clipPlane.normal.toArray() });
+    const buffers = await Promise.all(planes.map((p) => postBuffer(hexes ? '/api/hex_section' : '/api/section',
+      { origin: p.normal.clone().multiplyScalar(-p.constant).toArray(), normal: p.normal.toArray() })));
     disposeGroup(sectionGroup);
-    const g = new THREE.BufferGeometry();
-    g.setAttribute('position', new THREE.BufferAttribute(s.arrays.positions, 3));
-    g.setIndex(new THREE.BufferAttribute(s.arrays.triangles, 1));
-    // Per-vertex colours from the zone of each triangle's tet (the vertices are not shared).
-    const colours = new Float32Array(s.arrays.positions.length);
-    const tri = s.arrays.triangles, zone = s.arrays.zone;
-    const c = new THREE.Color();
-    for (let t = 0; t < zone.length; ++t) {
-      zoneColour(zone[t], c, 0xe6dcc0);  // a cut face: warm grey, unlike the part's
-      for (let k = 0; k < 3; ++k) colours.set([c.r, c.g, c.b], 3 * tri[3 * t + k]);
-    }
-    g.setAttribute('color', new THREE.BufferAttribute(colours, 3));
-    g.computeBoundsTree({ indirect: true });
-    const mesh = new THREE.Mesh(g, new THREE.MeshBasicMaterial({ vertexColors: true, side: THREE.DoubleSide }));
-    mesh.name = 'section';
-    mesh.userData.tet = s.arrays.tet;
-    sectionGroup.add(mesh);
+    app.hexSection = 0;
+    buffers.forEach((s, i) => {
+      const others = planes.filter((_, j) => j !== i);
+      for (const o of hexes ? hexSectionObjects(s) : [tetSectionObject(s)]) {
+        o.material.clippingPlanes = others;
+        sectionGroup.add(o);
+      }
+      if (hexes) app.hexSection += s.meta.hexes;
+    });
+    app.sections = buffers.length;
     requestRender();
   } catch (e) { showMessage(e.message); }
+}
+function tetSectionObject(s) {
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(s.arrays.positions, 3));
+  g.setIndex(new THREE.BufferAttribute(s.arrays.triangles, 1));
+  // Per-vertex colours from the zone of each triangle's tet (the vertices are not shared).
+  const colours = new Float32Array(s.arrays.positions.length);
+  const tri = s.arrays.triangles, zone = s.arrays.zone;
+  const c = new THREE.Color();
+  for (let t = 0; t < zone.length; ++t) {
+    zoneColour(zone[t], c, 0xe6dcc0);  // a cut face: warm grey, unlike the part's
+    for (let k = 0; k < 3; ++k) colours.set([c.r, c.g, c.b], 3 * tri[3 * t + k]);
+  }
+  g.setAttribute('color', new THREE.BufferAttribute(colours, 3));
+  g.computeBoundsTree({ indirect: true });
+  const mesh = new THREE.Mesh(g, new THREE.MeshBasicMaterial({ vertexColors: true, side: THREE.DoubleSide }));
+  mesh.name = 'section';
+  mesh.userData.tet = s.arrays.tet;
+  return mesh;
 }
 
 // With the hex mesh shown, the section is the hexes the plane cuts, whole, coloured by quality: the
 // cells inside, not only the shell.
-async function loadHexSection(origin) {
-  try {
-    const s = await postBuffer('/api/hex_section', { origin: origin.toArray(), normal: clipPlane.normal.toArray() });
-    disposeGroup(sectionGroup);
-    const { positions, quads, quad_hex: quadHex } = s.arrays;
-    const n = quadHex.length;
-    const pos = new Float32Array(18 * n), col = new Float32Array(18 * n), edges = new Float32Array(24 * n);
-    const c = new THREE.Color();
-    for (let q = 0; q < n; ++q) {
-      sjColour(hexData.arrays.jacobian[quadHex[q]], c);
-      [0, 1, 2, 0, 2, 3].forEach((k, i) => {
-        pos.set(positions.subarray(3 * quads[4 * q + k], 3 * quads[4 * q + k] + 3), 18 * q + 3 * i);
-        col.set([c.r, c.g, c.b], 18 * q + 3 * i);
-      });
-      for (let k = 0; k < 4; ++k) {
-        edges.set(positions.subarray(3 * quads[4 * q + k], 3 * quads[4 * q + k] + 3), 24 * q + 6 * k);
-        edges.set(positions.subarray(3 * quads[4 * q + (k + 1) % 4], 3 * quads[4 * q + (k + 1) % 4] + 3), 24 * q + 6 * k + 3);
-      }
-    }
-    const g = new THREE.BufferGeometry();
-    g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
-    g.setAttribute('color', new THREE.BufferAttribute(col, 3));
-    g.computeVertexNormals();
-    const mesh = new THREE.Mesh(g, new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.8, side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 }));
-    mesh.name = 'hex section';
-    const eg = new THREE.BufferGeometry();
-    eg.setAttribute('position', new THREE.BufferAttribute(edges, 3));
-    sectionGroup.add(mesh, new THREE.LineSegments(eg, new THREE.LineBasicMaterial({ color: 0x2b3240, transparent: true, opacity: 0.6 })));
-    app.hexSection = s.meta.hexes;
-    requestRender();
-  } catch (e) { showMessage(e.message); }
+function hexSectionObjects(s) {
+  const { positions, quads, quad_hex: quadHex } = s.arrays;
+  const n = quadHex.length;
+  const pos = new Float32Array(18 * n), col = new Float32Array(18 * n), edges = new Float32Array(24 * n);
+  const c = new THREE.Color();
+  const at = (q, k) => positions.subarray(3 * quads[4 * q + k], 3 * quads[4 * q + k] + 3);
+  for (let q = 0; q < n; ++q) {
+    sjColour(hexData.arrays.jacobian[quadHex[q]], c);
+    [0, 1, 2, 0, 2, 3].forEach((k, i) => { pos.set(at(q, k), 18 * q + 3 * i); col.set([c.r, c.g, c.b], 18 * q + 3 * i); });
+    for (let k = 0; k < 4; ++k) { edges.set(at(q, k), 24 * q + 6 * k); edges.set(at(q, (k + 1) % 4), 24 * q + 6 * k + 3); }
+  }
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+  g.setAttribute('color', new THREE.BufferAttribute(col, 3));
+  g.computeVertexNormals();
+  const mesh = new THREE.Mesh(g, new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.8, side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 }));
+  mesh.name = 'hex section';
+  const eg = new THREE.BufferGeometry();
+  eg.setAttribute('position', new THREE.BufferAttribute(edges, 3));
+  return [mesh, new THREE.LineSegments(eg, new THREE.LineBasicMaterial({ color: 0x2b3240, transparent: true, opacity: 0.6 }))];
 }
 
 // ---------- blocks ----------

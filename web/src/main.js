@@ -148,10 +148,11 @@ $('fit').addEventListener('click', fit);
 for (const b of document.querySelectorAll('[data-view]')) b.addEventListener('click', () => viewFrom(new THREE.Vector3(...b.dataset.view.split(',').map(Number))));
 $('ortho').addEventListener('change', () => setOrthographic($('ortho').checked));
 $('vertex-ids').addEventListener('change', () => showVertexIds($('vertex-ids').checked));
-$('clip').addEventListener('change', updateClip);
-$('clip-axis').addEventListener('change', updateClip);
-$('clip-offset').addEventListener('input', updateClip);
-$('clip-flip').addEventListener('click', toggleClipFlip);
+for (const [k, a] of ['x', 'y', 'z'].entries()) {
+  $(`clip-${a}`).addEventListener('change', updateClip);
+  $(`clip-offset-${a}`).addEventListener('input', updateClip);
+  $(`clip-flip-${a}`).addEventListener('click', () => toggleClipFlip(k));
+}
 for (const b of document.querySelectorAll('button.axis')) b.addEventListener('click', () => chooseAxis(Number(b.dataset.axis)));
 $('scan').addEventListener('click', scanAxis);
 $('boundary-sheet').addEventListener('click', chooseBoundary);
@@ -208,7 +209,12 @@ window.addEventListener('keydown', (e) => {
   else if (e.key === 'Enter') { e.preventDefault(); accept(); }  // not also a click on the focused button
   else if (e.key === 'f' || e.key === 'F') fit();
   else if (e.key === 'o' || e.key === 'O') { $('ortho').checked = !$('ortho').checked; setOrthographic($('ortho').checked); }
-  else if (e.key === 'c' || e.key === 'C') { $('clip').checked = !$('clip').checked; updateClip(); }
+  else if (e.key === 'c' || e.key === 'C') {
+    // Off if any plane is on, else the z plane.
+    const any = ['x', 'y', 'z'].some((a) => $(`clip-${a}`).checked);
+    for (const a of ['x', 'y', 'z']) $(`clip-${a}`).checked = !any && a === 'z';
+    updateClip();
+  }
   else if (e.key === 'h' || e.key === 'H' || e.key === '?') toggleHelp();
 });
 

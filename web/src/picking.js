@@ -2,7 +2,7 @@
 import * as THREE from 'three';
 import { getJson, postBuffer, postJson } from './api.js';
 import { $, app, busy, command, layerVisible, showBusyMessage, showMessage, state } from './session.js';
-import { beforeRender, camera, canvas, clip, clipped, clipPlane, disposeGroup, glyphClipped, glyphPlane, layers, model, nextFrame, pickGroup, previewGroup, requestRender, sectionGroup } from './scene.js';
+import { applyClipping, beforeRender, camera, canvas, clip, clipped, clippedAway, disposeGroup, glyphClipped, layers, model, nextFrame, pickGroup, previewGroup, requestRender, sectionGroup } from './scene.js';
 import { sheetObject } from './sheets.js';
 import { updateButtons } from './panels.js';
 
@@ -24,7 +24,7 @@ export function surfaceHit() {
   const hits = [];
   if (model) {
     for (const h of raycaster.intersectObject(model.mesh, false)) {
-      if (clip.on && clipPlane.distanceToPoint(h.point) < 0) continue;  // cut away: not visible
+      if (clippedAway(h.point)) continue;  // cut away: not visible
       hits.push({ point: h.point, normal: h.face.normal.clone(), face: h.faceIndex, kind: 'boundary', distance: h.distance });
       break;
     }
@@ -149,7 +149,7 @@ export function updatePickOcclusion() {
   const seeThrough = model.mesh.material.transparent;
   const slack = 2 * pick.edge_length;
   const hit = occlusionRay.intersectObject(model.mesh, false)
-    .find((h) => !(clip.on && clipPlane.distanceToPoint(h.point) < 0));
+    .find((h) => !clippedAway(h.point));
   const occluded = !seeThrough && layerVisible('boundary') && hit !== undefined && hit.distance < dist - slack;
   if (occluded === app.pickOccluded) return;
   app.pickOccluded = occluded;
@@ -158,8 +158,7 @@ export function updatePickOcclusion() {
 export function drawPick() {
   disposeGroup(pickGroup);
   app.pickOccluded = undefined;
-  glyphPlane.copy(clipPlane);
-  glyphPlane.constant += glyphLength();
+  applyClipping(glyphLength());
   if (!pick) { requestRender(); return; }
   const at = new THREE.Vector3(...pick.at);
   const length = glyphLength();

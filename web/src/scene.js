@@ -37,24 +37,33 @@ export const sectionGroup = new THREE.Group();
 pickGroup.name = 'pick'; previewGroup.name = 'preview'; sectionGroup.name = 'section';
 scene.add(pickGroup, previewGroup, sectionGroup);
 
-export const clipPlane = new THREE.Plane(new THREE.Vector3(0, 0, 1), 0);
-// The clipping plane: on, and which side is kept.
-export const clip = { on: false, flip: false };
-export const clipping = () => (clip.on ? [clipPlane] : []);
+// Clipping planes normal to x, y and z, any of them at once: which are on, which side each keeps.
+export const clipPlanes = [0, 1, 2].map(() => new THREE.Plane(new THREE.Vector3(0, 0, 1), 0));
+export const clip = { on: false, axes: [false, false, false], flip: [false, false, false] };
+export const clipping = () => clipPlanes.filter((_, k) => clip.axes[k]);
+// Whether a point is cut away (not seen) by the planes on.
+export const clippedAway = (p) => clipping().some((plane) => plane.distanceToPoint(p) < 0);
 export const clippedMaterials = new Set();
 export function clipped(material) {
   material.clippingPlanes = clipping();
   clippedMaterials.add(material);
   return material;
 }
-// The pick glyph is cut by the plane moved one arrow length away: a pick on the section keeps its
+// The pick glyph is cut by the planes moved one arrow length away: a pick on a section keeps its
 // arrows whole, one in the part cut away is hidden.
-export const glyphPlane = new THREE.Plane(new THREE.Vector3(0, 0, 1), 0);
+const glyphPlanes = [0, 1, 2].map(() => new THREE.Plane(new THREE.Vector3(0, 0, 1), 0));
+const glyphClipping = () => glyphPlanes.filter((_, k) => clip.axes[k]);
 export const glyphMaterials = new Set();
 export function glyphClipped(material) {
-  material.clippingPlanes = clip.on ? [glyphPlane] : [];
+  material.clippingPlanes = glyphClipping();
   glyphMaterials.add(material);
   return material;
+}
+// After the planes or the glyph changed: every clipped material takes the planes on.
+export function applyClipping(glyphLength) {
+  glyphPlanes.forEach((g, k) => { g.copy(clipPlanes[k]); g.constant += glyphLength; });
+  for (const m of clippedMaterials) { m.clippingPlanes = clipping(); m.needsUpdate = true; }
+  for (const m of glyphMaterials) { m.clippingPlanes = glyphClipping(); m.needsUpdate = true; }
 }
 
 // ---------- rendering on demand (software GL in tests: no busy loop) ----------

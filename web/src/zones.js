@@ -2,7 +2,7 @@
 import * as THREE from 'three';
 import { getBuffer } from './api.js';
 import { $, app, layerVisible } from './session.js';
-import { clip, clipped, disposeGroup, flyTo, layers, markerGroup, model, requestRender } from './scene.js';
+import { clip, clipped, clippedMaterials, disposeGroup, flyTo, layers, markerGroup, model, requestRender } from './scene.js';
 import { loadSection } from './layers.js';
 import { sheetMeshes } from './sheets.js';
 import { updateLegend } from './panels.js';
@@ -135,10 +135,11 @@ export function clearZones() {
 export function showWorstHexes(worst) {
   const ul = $('worst-hexes');
   ul.innerHTML = '';
-  for (const o of [...layers.hex.children]) if (o.userData.worst) { layers.hex.remove(o); o.geometry.dispose(); o.material.dispose(); }
+  for (const o of [...layers.hex.children]) if (o.userData.worst) { layers.hex.remove(o); o.geometry.dispose(); clippedMaterials.delete(o.material); o.material.dispose(); }
   app.worstMarkers = 0;
   if (!worst?.length) return;
   const dots = marker(worst.flatMap((w) => w.at), 0x7a1fa2, 9);
+  clipped(dots.material);  // with the hexes: hidden where they are cut away
   dots.userData.worst = true;
   layers.hex.add(dots);
   app.worstMarkers = worst.length;
@@ -148,8 +149,9 @@ export function showWorstHexes(worst) {
     li.className = w.scaled_jacobian <= 0 ? 'bad' : '';
     li.title = 'Fly to it';
     li.addEventListener('click', () => {
-      for (const o of [...layers.hex.children]) if (o.userData.chosen) { layers.hex.remove(o); o.geometry.dispose(); o.material.dispose(); }
+      for (const o of [...layers.hex.children]) if (o.userData.chosen) { layers.hex.remove(o); o.geometry.dispose(); clippedMaterials.delete(o.material); o.material.dispose(); }
       const chosen = marker(w.at, 0xd0021b, 16);
+      clipped(chosen.material);
       chosen.userData.worst = chosen.userData.chosen = true;
       layers.hex.add(chosen);
       for (const x of ul.children) x.classList.toggle('sel', x === li);

@@ -20,10 +20,9 @@ test('cube: picks on the clipping plane, check, blocks, exploded view, hex', asy
   await idle();
 
   // Clip at z = 0.49 and pick on the section: an interior point.
-  await page.check('#clip');
-  await page.selectOption('#clip-axis', '2');
-  await page.fill('#clip-offset', '0.49');
-  await page.dispatchEvent('#clip-offset', 'input');
+  await page.check('#clip-z');
+  await page.fill('#clip-offset-z', '0.49');
+  await page.dispatchEvent('#clip-offset-z', 'input');
   await page.waitForFunction(() => window.dualblock.stats.frames > 0, null, { timeout: 10000 });
   await page.waitForTimeout(400);  // the section is fetched after the slider settles
   const target = [0.47, 0.52, 0.49];
@@ -53,8 +52,7 @@ test('cube: picks on the clipping plane, check, blocks, exploded view, hex', asy
   await page.locator('#sheet-list li input').first().uncheck();
   await page.locator('#sheet-list li input').first().check();
 
-  await page.uncheck('#clip');
-  await page.dispatchEvent('#clip', 'change');
+  await page.uncheck('#clip-z');
   await page.click('#check');
   await page.waitForFunction(() => window.dualblock.state.check === true, null, { timeout: 60000 });
   await idle();

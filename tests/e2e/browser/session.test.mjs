@@ -113,10 +113,10 @@ test('cube: the session never surprises', async () => {
   // Bug 4: the clipping plane cuts everything drawn; a pick seen from the far side is hidden.
   await app(() => window.dualblock.pickAt([0.5, 0.5, 0.999]));
   await page.uncheck('[data-layer="sheets"]');
-  await page.check('#clip');
+  await page.check('#clip-z');
   await page.waitForTimeout(300);
   assert.deepEqual(await app(() => window.dualblock.unclippedMaterials()), []);
-  await page.uncheck('#clip');
+  await page.uncheck('#clip-z');
   await app(() => window.dualblock.viewFrom([0, 0, 1]));
   await page.waitForTimeout(200);
   assert.equal(await app(() => window.dualblock.pickOccluded), false);

@@ -101,13 +101,19 @@ test('cube: keys by world axis, sheet list, legends, views, cancel', async () =>
   await worstRows.first().click();
   assert.deepEqual(await app(() => window.dualblock.flewTo), worst[0].at);
 
-  // Clipped with the hex mesh shown: the cells the plane cuts, whole (z = 0.49: the lower 4 of 8).
-  await page.fill('#clip-offset', '0.49');
-  await page.check('#clip');
+  // Clipped with the hex mesh shown: the cells the plane cuts, whole (z = 0.49: the lower 4 of 8),
+  // and with a second plane at x = 0.3 four more, each section cut by the other plane.
+  await page.fill('#clip-offset-z', '0.49');
+  await page.check('#clip-z');
   await page.waitForFunction(() => window.dualblock.hexSection === 4, null, { timeout: 10000 });
+  await page.fill('#clip-offset-x', '0.3');
+  await page.check('#clip-x');
+  await page.waitForFunction(() => window.dualblock.hexSection === 8 && window.dualblock.sections === 2, null, { timeout: 10000 });
+  assert.deepEqual(await app(() => window.dualblock.unclippedMaterials()), []);
   const cells = await viewShot('hex-section');
   assert.ok(cells.stats.colours > 10, JSON.stringify(cells.stats));
-  await page.uncheck('#clip');
+  await page.uncheck('#clip-x');
+  await page.uncheck('#clip-z');
 
   // Standard views and the orthographic camera.
   await page.click('[data-view="1,0,0"]');
