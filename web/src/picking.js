@@ -85,7 +85,7 @@ export function textSprite(text, colour) {
   const texture = new THREE.CanvasTexture(c);
   texture.colorSpace = THREE.SRGBColorSpace;  // the canvas's colours, not washed out
   const sprite = new THREE.Sprite(glyphClipped(new THREE.SpriteMaterial({ map: texture, depthTest: false, transparent: true, sizeAttenuation: false })));
-  sprite.scale.set((0.032 * c.width) / c.height, 0.032, 1);
+  sprite.scale.set((0.024 * c.width) / c.height, 0.024, 1);
   sprite.renderOrder = 11;
   sprite.userData.label = text;
   return sprite;

@@ -79,6 +79,7 @@ export function requestRender() {
     renderPending = false;
     for (const f of beforeRender) f();
     renderer.render(scene, camera);
+    drawTriad();
     stats.frames++;
     const now = performance.now();
     for (const cb of afterRender.splice(0)) cb(now);
@@ -127,6 +128,41 @@ function zoomFor(distance) {
 }
 window.addEventListener('resize', resize);
 resize();
+
+// The axis triad in the lower right corner: world x, y, z as the camera sees them.
+const triad = new THREE.Scene();
+const triadCamera = new THREE.OrthographicCamera(-1.6, 1.6, 1.6, -1.6, 0.1, 10);
+for (const [k, colour] of [0xdd3333, 0x22aa22, 0x3366dd].entries()) {
+  const dir = new THREE.Vector3().setComponent(k, 1);
+  triad.add(new THREE.ArrowHelper(dir, new THREE.Vector3(), 1, colour, 0.3, 0.15));
+  const c = document.createElement('canvas');
+  c.width = c.height = 32;
+  const ctx = c.getContext('2d');
+  ctx.font = 'bold 26px system-ui, sans-serif';
+  ctx.fillStyle = `#${new THREE.Color(colour).getHexString()}`;
+  ctx.fillText('xyz'[k], 8, 24);
+  const texture = new THREE.CanvasTexture(c);
+  texture.colorSpace = THREE.SRGBColorSpace;
+  const label = new THREE.Sprite(new THREE.SpriteMaterial({ map: texture }));
+  label.position.copy(dir).multiplyScalar(1.35);
+  label.scale.setScalar(0.5);
+  triad.add(label);
+}
+export function drawTriad() {
+  const size = 90, { width, height } = renderer.domElement;
+  const px = renderer.getPixelRatio();
+  triadCamera.position.set(0, 0, 4).applyQuaternion(camera.quaternion);
+  triadCamera.quaternion.copy(camera.quaternion);
+  renderer.setScissorTest(true);
+  renderer.setViewport(width / px - size, 0, size, size);
+  renderer.setScissor(width / px - size, 0, size, size);
+  renderer.autoClear = false;
+  renderer.clearDepth();
+  renderer.render(triad, triadCamera);
+  renderer.autoClear = true;
+  renderer.setScissorTest(false);
+  renderer.setViewport(0, 0, width / px, height / px);
+}
 
 // ---------- the model ----------
 export let model = null;
@@ -186,6 +222,7 @@ export function flyTo(point, distance = model ? model.diag * 0.45 : 1) {
     controls.update();
     for (const f of beforeRender) f();
     renderer.render(scene, camera);
+    drawTriad();
     stats.frames++;
     if (t < 1) requestAnimationFrame(step);
   };

@@ -121,6 +121,15 @@ test('cube: keys by world axis, sheet list, legends, views, cancel', async () =>
   await page.click('[data-view="0,0,1"]');
   const fromZ = await viewShot('view-z');
   assert.ok(changedPixels(fromX.png, fromZ.png) > 1000, 'two views, two pictures');
+  // The axis triad in the lower right corner: the blue z arrow stands up in the view from +X.
+  const { width, height, channels, data } = fromX.png;
+  let blue = 0;
+  for (let y = height - 90; y < height; ++y)
+    for (let x = width - 90; x < width; ++x) {
+      const i = (y * width + x) * channels;
+      if (data[i + 2] > 150 && data[i] < 120 && data[i + 1] < 160) blue++;
+    }
+  assert.ok(blue > 20, `triad: ${blue} blue pixels in the corner`);
   await page.check('#ortho');
   assert.equal(await app(() => window.dualblock.cameraType), 'OrthographicCamera');
   await page.click('[data-view="0.55,-0.8,0.6"]');
