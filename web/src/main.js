@@ -251,6 +251,12 @@ Object.defineProperties(app, Object.getOwnPropertyDescriptors({
   chooseAxis: (k) => chooseAxis(k),
   sheetColour: (id) => sheetColour(id).toArray(),
   hoverAt: (x, y) => hoverAt(x, y),
+  // The stop markers drawn: [{ sheet, count }] for the sheets shown.
+  stopMarkers() {
+    const out = [];
+    layers.sheets.traverseVisible((o) => { if (o.userData.stops !== undefined) out.push({ sheet: o.userData.stops, count: o.geometry.attributes.position.count }); });
+    return out;
+  },
   get cameraType() { return camera.type; },
   pickLabels: () => pickGroup.children.filter((o) => o.userData.label).map((o) => o.userData.label),
   runCommand: (path, body) => command(path, body),

@@ -1,7 +1,8 @@
 // Accepted sheets: their surfaces, colours and the sheet list.
 import * as THREE from 'three';
 import { getBuffer } from './api.js';
-import { $, app, command, layerVisible } from './session.js';
+import { $, app, command, layerVisible, showMessage } from './session.js';
+import { marker } from './zones.js';
 import { beforeRender, clipped, disposeGroup, flyTo, layers, model, previewGroup, requestRender } from './scene.js';
 import { restoreLayers } from './layers.js';
 
@@ -43,6 +44,13 @@ export async function syncSheets(list) {
     const b = await getBuffer(`/api/sheets/${s.id}`);
     const colour = sheetColour(s.id);
     const group = sheetObject(b, colour, 0.85);
+    // Where it stops: red markers that go with the sheet (hidden with it, cut by the planes).
+    if (s.stops?.length) {
+      const stops = marker(s.stops.flatMap((x) => x.at), 0xd0021b, 11);
+      clipped(stops.material);
+      stops.userData.stops = s.id;
+      group.add(stops);
+    }
     layers.sheets.add(group);
     const visible = !hiddenSheets[s.id];
     group.visible = visible;
@@ -67,7 +75,7 @@ function highlightSheet(id) {
   app.hoveredSheet = id;
   for (const [other, entry] of sheetMeshes)
     entry.group.traverse((o) => {
-      if (!o.material) return;
+      if (!o.isMesh) return;  // the surface, not its stop markers
       o.material.opacity = id === null ? 0.85 : other === id ? 1 : 0.2;
       o.material.emissive?.setHex(other === id ? 0x333333 : 0x000000);
     });
@@ -84,7 +92,7 @@ function showSheetList(list) {
     li.innerHTML = `<span class="swatch" style="background:#${entry.colour.getHexString()}"></span>
       <label class="eye" title="show or hide this sheet"><input type="checkbox" ${entry.visible ? 'checked' : ''}></label>
       <span class="name" title="fly to it"><b>#${s.id}</b> ${s.kind} sheet ${sheetWhere(s)}<br><span class="sub"> · ${s.tets.toLocaleString('en')} tets, ${s.status}` +
-      `${stops ? `, <b class="bad">${stops} stop${stops > 1 ? 's' : ''}</b>` : ''}${s.warnings?.length ? ' <b class="bad">⚠</b>' : ''}</span></span>
+      `${stops ? `, <b class="bad stops" title="fly to the stops in turn">${stops} stop${stops > 1 ? 's' : ''}</b>` : ''}${s.warnings?.length ? ' <b class="bad">⚠</b>' : ''}</span></span>
       <button title="Remove the sheet">✕</button>`;
     const notes = [...(s.stops ?? []).map((x) => `${x.reason}: ${x.message}`), ...(s.warnings ?? [])];
     if (notes.length) li.title = notes.join('\n');
@@ -96,6 +104,14 @@ function showSheetList(list) {
     });
     li.addEventListener('mouseenter', () => highlightSheet(s.id));
     li.addEventListener('mouseleave', () => highlightSheet(null));
+    let nextStop = 0;
+    li.querySelector('.stops')?.addEventListener('click', (e) => {
+      e.stopPropagation();
+      const stop = s.stops[nextStop++ % s.stops.length];
+      flyTo(stop.at, model ? model.diag * 0.4 : 1);
+      app.flewTo = stop.at;
+      showMessage(`sheet #${s.id} stops here: ${stop.reason}: ${stop.message}`, true);
+    });
     li.querySelector('.name').addEventListener('click', () => {
       // The middle of the sheet's cuts, from far enough to see it whole.
       const b = s.bbox;

@@ -98,7 +98,7 @@ export function focusOn(v, validity, index) {
   highlightedZones = new Set(v.zones);
   for (const [id, entry] of sheetMeshes) {
     entry.group.visible = entry.visible && sheets.has(id);
-    entry.group.traverse((o) => { if (o.material) { o.material.opacity = 0.3; o.material.transparent = true; o.material.depthWrite = false; } });
+    entry.group.traverse((o) => { if (o.isMesh) { o.material.opacity = 0.3; o.material.transparent = true; o.material.depthWrite = false; } });
   }
   markerGroup.add(marker(v.at, 0xd0021b, 16));
   const gv = model?.geomVertices;
@@ -118,7 +118,7 @@ export function clearFocus(rebuild = true) {
   for (const x of $('violations').children) x.classList.remove('sel');
   for (const entry of sheetMeshes.values()) {
     entry.group.visible = entry.visible;
-    entry.group.traverse((o) => { if (o.material) { o.material.opacity = 0.85; o.material.depthWrite = false; } });
+    entry.group.traverse((o) => { if (o.isMesh) { o.material.opacity = 0.85; o.material.depthWrite = false; } });
   }
   updateLegend();
   if (rebuild) { buildZones(); if (clip.on) loadSection(); requestRender(); }
