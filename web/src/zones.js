@@ -78,7 +78,19 @@ export function showValidity(validity) {
     const li = document.createElement('li');
     li.textContent = `warning: ${w.message}`;
     li.title = 'Fly to it';
-    li.addEventListener('click', () => { flyTo(w.at); app.flewTo = w.at; });
+    li.addEventListener('click', () => {
+      // A marker where it is (and on the CAD vertices it names), until Esc or another click.
+      clearFocus();
+      const vertices = w.entities.filter((e) => e.kind === 'vertex').map((e) => e.id);
+      const gv = model?.geomVertices;
+      const at = vertices.filter((id) => gv && 3 * id + 2 < gv.length).flatMap((id) => [gv[3 * id], gv[3 * id + 1], gv[3 * id + 2]]);
+      markerGroup.add(marker(w.at, 0xe0a800, 16));
+      if (at.length) markerGroup.add(marker(at, 0xff8c00, 12));
+      app.focus = { warning: true, zones: [], sheets: [], vertices, markers: 1 + at.length / 3 };
+      flyTo(w.at);
+      app.flewTo = w.at;
+      requestRender();
+    });
     warnings.appendChild(li);
   });
 }
