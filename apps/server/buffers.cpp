@@ -104,13 +104,15 @@ std::string boundary_buffer(const Model& model) {
     surface.push_back(f < fs.size() && fs[f].valid() ? fs[f].index() : kNone);
     face_tet.push_back(mesh.boundary_face_tet(face).index());
   }
-  std::vector<std::uint32_t> segments;
-  for (const auto& curve : model.geometry.curves) {
+  std::vector<std::uint32_t> segments, segment_curve;
+  for (std::size_t c = 0; c < model.geometry.curves.size(); ++c) {
+    const auto& curve = model.geometry.curves[c];
     if (curve.kind != CurveKind::sharp) continue;
     for (const auto& s : curve.segments) {
       if (compact[s[0].index()] == kNone || compact[s[1].index()] == kNone) continue;
       segments.push_back(compact[s[0].index()]);
       segments.push_back(compact[s[1].index()]);
+      segment_curve.push_back(static_cast<std::uint32_t>(c));
     }
   }
   // The CAD vertices, in id order: a violation names them, the UI marks and labels them.
@@ -122,6 +124,7 @@ std::string boundary_buffer(const Model& model) {
   w.add("surface", surface);
   w.add("face_tet", face_tet);
   w.add("segments", segments);
+  w.add("segment_curve", segment_curve);
   w.add("geom_vertices", vertex_positions);
   const auto bb = mesh.bounding_box();
   w.meta() = {{"vertices", positions.size() / 3},

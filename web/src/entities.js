@@ -131,10 +131,32 @@ export function showVertexIds(on) {
   app.vertexLabels = vertexLabels.children.length;
   requestRender();
 }
-// A new model: nothing hovered, labels for its vertices.
+// The sharp curves' ids, each at the middle segment of its polyline (the "curve ids" box).
+const curveLabels = new THREE.Group();
+curveLabels.name = 'curve ids';
+scene.add(curveLabels);
+export function showCurveIds(on) {
+  disposeGroup(curveLabels);
+  if (on && model?.segmentCurve) {
+    const bySegment = new Map();
+    model.segmentCurve.forEach((c, i) => { if (!bySegment.has(c)) bySegment.set(c, []); bySegment.get(c).push(i); });
+    for (const [c, segs] of bySegment) {
+      const i = segs[Math.floor(segs.length / 2)];
+      const a = model.segments[2 * i], b = model.segments[2 * i + 1];
+      const s = textSprite(`C${c}`, 0x6b3fa0);
+      s.scale.multiplyScalar(0.7);
+      s.position.set(...[0, 1, 2].map((k) => (model.positions[3 * a + k] + model.positions[3 * b + k]) / 2));
+      curveLabels.add(s);
+    }
+  }
+  app.curveLabels = curveLabels.children.length;
+  requestRender();
+}
+// A new model: nothing hovered, labels for its vertices and curves.
 export function resetEntities() {
   hovered = null;
   highlightSurface(undefined);
   $('hover').hidden = true;
   showVertexIds($('vertex-ids').checked);
+  showCurveIds($('curve-ids').checked);
 }

@@ -29,7 +29,7 @@ export async function loadBoundary() {
   const min = new THREE.Vector3(x0, y0, z0), max = new THREE.Vector3(x1, y1, z1);
   setModel({ min, max, center: min.clone().add(max).multiplyScalar(0.5), diag: max.distanceTo(min), mesh, meta: b.meta,
             positions: b.arrays.positions, triangles: b.arrays.triangles, surfaceOf: b.arrays.surface,
-            geomVertices: b.arrays.geom_vertices });
+            geomVertices: b.arrays.geom_vertices, segments: b.arrays.segments, segmentCurve: b.arrays.segment_curve });
   setDepthRange(model.diag);
   const file = (state?.report?.model?.path ?? '').split(/[\\/]/).pop();
   const asked = [...(state?.history?.undo ?? [])].reverse().find((h) => h.command.cmd === 'load')?.command.tets;

@@ -10,7 +10,7 @@ import { clearFocus, clearZones, loadZones, showValidity, zoneData } from './zon
 import { hiddenSheets, sheetColour, sheetMeshes, syncSheets } from './sheets.js';
 import { accept, boundaryCommand, chooseAxis, chooseWorldAxis, chooseBoundary, choosePlane, clearPick, clearPreview, discard, pick, pickAt, pickHint, preview, previewSheet, raycaster, scanAxis, screenRay, surfaceHit } from './picking.js';
 import { showHistory, updateButtons, updateLegend } from './panels.js';
-import { addSurfaceAt, hoverAt, resetEntities, showVertexIds } from './entities.js';
+import { addSurfaceAt, hoverAt, resetEntities, showCurveIds, showVertexIds } from './entities.js';
 import './style.css';
 
 THREE.BufferGeometry.prototype.computeBoundsTree = computeBoundsTree;
@@ -148,6 +148,7 @@ $('fit').addEventListener('click', fit);
 for (const b of document.querySelectorAll('[data-view]')) b.addEventListener('click', () => viewFrom(new THREE.Vector3(...b.dataset.view.split(',').map(Number))));
 $('ortho').addEventListener('change', () => setOrthographic($('ortho').checked));
 $('vertex-ids').addEventListener('change', () => showVertexIds($('vertex-ids').checked));
+$('curve-ids').addEventListener('change', () => showCurveIds($('curve-ids').checked));
 for (const [k, a] of ['x', 'y', 'z'].entries()) {
   $(`clip-${a}`).addEventListener('change', updateClip);
   $(`clip-offset-${a}`).addEventListener('input', updateClip);

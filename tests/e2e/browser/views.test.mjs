@@ -38,6 +38,10 @@ test('cube: keys by world axis, sheet list, legends, views, cancel', async () =>
   await page.check('#vertex-ids');
   assert.equal(await app(() => window.dualblock.vertexLabels), await app(() => window.dualblock.state.report.geometry.vertices));
   await page.uncheck('#vertex-ids');
+  // The cube's 12 edges are sharp curves: 12 labels.
+  await page.check('#curve-ids');
+  assert.equal(await app(() => window.dualblock.curveLabels), 12);
+  await page.uncheck('#curve-ids');
   await page.mouse.move(2, 2);
 
   // X, Y, Z: the frame axis nearest each world axis; the arrows and buttons name it with the angle.

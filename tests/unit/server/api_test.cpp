@@ -178,6 +178,9 @@ TEST_F(DemoApi, BoundaryBufferIsTheMeshBoundary) {
   ASSERT_EQ(b.count("geom_vertices"), 3 * geom_vertices);
   EXPECT_GE(geom_vertices, 8u);
   for (float x : b.f32("geom_vertices")) ASSERT_TRUE(x >= -1e-4f && x <= 4 + 1e-4f);
+  // A curve id per sharp segment, every one a curve of the part.
+  ASSERT_EQ(b.count("segment_curve"), b.count("segments") / 2);
+  for (std::uint32_t c : b.u32("segment_curve")) ASSERT_LT(c, s["report"]["geometry"]["curves"].get<std::size_t>());
 }
 
 TEST_F(DemoApi, SingularLinesAsPolylines) {
