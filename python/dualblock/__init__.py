@@ -91,10 +91,12 @@ class Session:
         for message in self._core.take_warnings():
             _warnings.warn(message, stacklevel=3)
 
-    def load(self, path, tets=None, size=None, feature_angle=None, smooth_angle=None, trust_geo=None):
+    def load(self, path, tets=None, size=None, feature_angle=None, smooth_angle=None, trust_geo=None, optimise=None,
+             heal=None, angles=None, thin_walls=None):
         """Loads a model (.step .stp .igs .iges .brep .geo .msh .vtk .mesh); CAD is tet-meshed."""
         self.execute(_fields("load", path=_os.fspath(path), tets=tets, size=size, feature_angle=feature_angle,
-                             smooth_angle=smooth_angle, trust_geo=trust_geo))
+                             smooth_angle=smooth_angle, trust_geo=trust_geo, optimise=optimise, heal=heal, angles=angles,
+                             thin_walls=thin_walls))
 
     def frame(self, source=None, iterations=None, tolerance=None, tau=None, weights=None):
         """Computes the frame field and its singularity graph."""

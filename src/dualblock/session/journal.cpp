@@ -36,6 +36,7 @@ const std::map<std::string, std::map<std::string, FieldSpec>>& vocabulary() {
         {"trust_geo", {FieldType::boolean, false}},
         {"optimise", {FieldType::string, false, {"gmsh", "extra", "none"}}},
         {"heal", {FieldType::boolean, false}},
+        {"thin_walls", {FieldType::boolean, false}},
         {"angles", {FieldType::string, false, {"mesh", "cad"}}}}},
       {"frame",
        {{"source", {FieldType::string, false, {"generate", "file"}}},

@@ -159,6 +159,7 @@ Status Session::load(const nlohmann::json& command, const std::filesystem::path&
       return input_error("'load': 'trust_geo' is refused: pass --trust-geo to let the models a journal names run commands");
   }
   if (command.contains("heal")) options.heal = command.at("heal").get<bool>();
+  if (command.contains("thin_walls")) options.refine_thin_walls = command.at("thin_walls").get<bool>();
   if (command.contains("angles")) options.features.exact_angles = command.at("angles").get<std::string>() != "mesh";
   if (command.contains("optimise")) {
     const std::string o = command.at("optimise").get<std::string>();

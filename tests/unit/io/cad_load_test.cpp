@@ -169,6 +169,41 @@ TEST(CadLoad, BuiltInKernelGeoIsScannedToo) {
 
 // A thin plate: the size from its volume would put 76k triangles on its surfaces for 1000 tets (a
 // 100 x 0.001 x 100 plate at 3000 tets meshed for over 5 minutes); the size is raised and said so.
+// A 1-thick wall between a hole and the box's side: at 10k tets (size 3.5) it is a third of an edge
+// thick; the load meshes it again at a third of its thickness there, and then it is about 2 edges across.
+TEST(CadLoad, AThinWallIsMeshedAgainWithTetsAcrossIt) {
+  dualblock::testing::TempDir dir;
+  const auto geo = dir.write("wall.geo", "SetFactory(\"OpenCASCADE\");\nBox(1) = {0, 0, 0, 100, 50, 20};\n"
+                                         "Cylinder(2) = {30, 11, -1, 0, 0, 22, 10};\n"
+                                         "BooleanDifference{ Volume{1}; Delete; }{ Volume{2}; Delete; }\n");
+  LoadOptions options;
+  options.target_tets = 10000;
+  auto model = load_model(geo, options);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  ASSERT_TRUE(model->info.gmsh);
+  const double size = model->info.gmsh->thin_wall_size;
+  EXPECT_GT(size, 0.9 / 3);
+  EXPECT_LT(size, 1.1 / 3);
+  ASSERT_EQ(model->info.warnings.size(), 1u);
+  EXPECT_NE(model->info.warnings[0].find("meshed again with size"), std::string::npos) << model->info.warnings[0];
+  const WallInfo& walls = model->info.walls;
+  ASSERT_TRUE(walls.thinnest && walls.fewest_edges);
+  EXPECT_GT(walls.thinnest->thickness, 0.95);
+  EXPECT_LT(walls.thinnest->thickness, 1.1);
+  EXPECT_LT(walls.thin_area_fraction, kThinWallWarnFraction);
+  EXPECT_GT(walls.fewest_edges->edges_across, 1.5);
+  // Off, the wall stays a third of an edge thick, and the load says so.
+  options.refine_thin_walls = false;
+  auto coarse = load_model(geo, options);
+  ASSERT_TRUE(coarse.ok()) << coarse.error().message;
+  EXPECT_EQ(coarse->info.gmsh->thin_wall_size, 0.0);
+  EXPECT_GT(coarse->info.walls.thin_area_fraction, kThinWallWarnFraction);
+  EXPECT_LT(coarse->info.walls.fewest_edges->edges_across, 1.0);
+  ASSERT_EQ(coarse->info.warnings.size(), 1u);
+  EXPECT_NE(coarse->info.warnings[0].find("no sheet fits between their surfaces"), std::string::npos) << coarse->info.warnings[0];
+  EXPECT_LT(coarse->mesh.num_tets(), model->mesh.num_tets() / 2);
+}
+
 TEST(CadLoad, AThinPartGetsASizeItsSurfacesCanTake) {
   dualblock::testing::TempDir dir;
   const auto geo = dir.write("plate.geo", "SetFactory(\"OpenCASCADE\");\nBox(1) = {0, 0, 0, 10, 0.001, 10};\n");
@@ -176,7 +211,16 @@ TEST(CadLoad, AThinPartGetsASizeItsSurfacesCanTake) {
   options.target_tets = 1000;
   auto model = load_model(geo, options);
   ASSERT_TRUE(model.ok()) << model.error().message;
-  ASSERT_EQ(model->info.warnings.size(), 1u);
+  // The size, then the walls: meshing them 3 edges across would add far more than 4x the tets (so
+  // not done), and they stay under 2 edges across.
+  ASSERT_EQ(model->info.warnings.size(), 3u);
+  EXPECT_EQ(model->info.warnings[1].rfind("walls under 2 edge lengths thick cover", 0), 0u) << model->info.warnings[1];
+  EXPECT_NE(model->info.warnings[1].find("so they are kept as they are"), std::string::npos) << model->info.warnings[1];
+  EXPECT_EQ(model->info.warnings[2].rfind("walls under 2 edge lengths thick cover", 0), 0u) << model->info.warnings[2];
+  EXPECT_NE(model->info.warnings[2].find("no sheet fits between their surfaces"), std::string::npos) << model->info.warnings[2];
+  ASSERT_TRUE(model->info.walls.thinnest);
+  EXPECT_NEAR(model->info.walls.thinnest->thickness, 0.001, 1e-9);
+  EXPECT_GT(model->info.walls.thin_area_fraction, 0.9);
   EXPECT_EQ(model->info.warnings[0].rfind("the part is thin for 1000 tets: the size 0.0777 from its volume", 0), 0u)
       << model->info.warnings[0];
   EXPECT_NE(model->info.warnings[0].find("the size is raised to 0.152"), std::string::npos) << model->info.warnings[0];
