@@ -346,6 +346,77 @@ int run_journal_command(const std::string& journal, const std::string& out_dir, 
   return kExitOk;
 }
 
+// The journal's state, then `suggest`: one line per suggestion (or the report with --json).
+int run_suggest_command(const std::string& journal, const CommonOptions& common) {
+  Session session(session_options(common));
+  const JournalRunResult result = run_journal(session, journal);
+  if (!result.status) return report_error(result.status.error());
+  const fs::path base = fs::path(journal).parent_path().empty() ? fs::path(".") : fs::path(journal).parent_path();
+  if (auto ok = session.execute({{"cmd", "suggest"}}, base); !ok) return report_error(ok.error());
+  const nlohmann::json report = session.report();
+  if (common.json) {
+    std::cout << report.dump(2) << "\n";
+    return kExitOk;
+  }
+  const nlohmann::json& s = report.at("suggestions");
+  std::cout << fmt::format("{} sheets, {} violations now; {} suggestions ({} tried):\n", s["sheets"].size(),
+                           s["violations"].get<std::size_t>(), s["list"].size(), s["tried"].get<std::size_t>());
+  for (const auto& e : s["list"]) {
+    const nlohmann::json trial = e.value("trial", nlohmann::json::object());
+    const std::string tried = trial.empty() ? std::string("untried")
+                                            : fmt::format("{} -> {} violations", trial["status"].get<std::string>(),
+                                                          trial["violations"].get<std::size_t>());
+    std::cout << fmt::format("{:>3}. {}  [{}]\n     {}\n", e["rank"].get<std::size_t>(), e["command"].dump(), tried,
+                             e["reason"].get<std::string>());
+  }
+  return kExitOk;
+}
+
+// load, frame, auto; DIR/auto.jsonl is the plain journal of what auto chose (`dualblock run` replays it).
+int run_auto_command(const std::string& part, std::optional<std::size_t> tets, std::optional<double> tau, double time_limit,
+                     const std::string& out_dir, const CommonOptions& common) {
+  Session session(session_options(common));
+  nlohmann::json load = {{"cmd", "load"}, {"path", fs::absolute(part).string()}};
+  if (tets) load["tets"] = *tets;
+  nlohmann::json frame = {{"cmd", "frame"}};
+  if (tau) frame["tau"] = *tau;
+  for (const nlohmann::json& c : {load, frame, nlohmann::json{{"cmd", "auto"}, {"time_limit", time_limit}}})
+    if (auto ok = session.execute(c, fs::current_path()); !ok) return report_error(ok.error());
+  const nlohmann::json report = session.report();
+  const nlohmann::json& a = report.at("auto");
+  if (!out_dir.empty()) {
+    if (int rc = write_report(out_dir, report, &session.state()); rc != kExitOk) return rc;
+    std::error_code ec;
+    const fs::path dir = fs::absolute(out_dir);
+    const fs::path rel = fs::relative(fs::absolute(part), dir, ec);
+    load["path"] = (ec || rel.empty() ? fs::absolute(part) : rel).generic_string();
+    std::string text = fmt::format("# dualblock auto {}: {} ({} sheets, {:.1f} s)\n", part, a["status"].get<std::string>(),
+                                   a["sheets"].get<std::size_t>(), a["seconds"].get<double>());
+    text += load.dump() + "\n" + frame.dump() + "\n";
+    for (const auto& c : a["commands"]) text += c.dump() + "\n";
+    if (auto ok = write_file_atomically(dir / "auto.jsonl", text); !ok) return report_error(ok.error());
+  }
+  if (common.json) {
+    std::cout << report.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::cout << fmt::format("auto: {} with {} sheets in {:.1f} s ({} tried, {} accepted, {} backtracks)\n",
+                           a["status"].get<std::string>(), a["sheets"].get<std::size_t>(), a["seconds"].get<double>(),
+                           a["tried"].get<std::size_t>(), a["accepted"].get<std::size_t>(), a["backtracks"].get<std::size_t>());
+  if (report.contains("validity"))
+    std::cout << fmt::format("  valid: {}, violations: {}\n", report["validity"]["valid"].get<bool>(),
+                             report["validity"]["violations"].size());
+  if (report.contains("blocks"))
+    std::cout << fmt::format("  blocks: {}, conforming: {}\n", report["blocks"]["count"].get<std::size_t>(),
+                             report["blocks"]["conforming"].get<bool>());
+  if (report.contains("hex"))
+    std::cout << fmt::format("  hex: {} cells, {} inverted, min scaled Jacobian {:.3f}, covering: {}\n",
+                             report["hex"]["cells"].get<std::size_t>(), report["hex"]["inverted"].get<std::size_t>(),
+                             report["hex"]["min_scaled_jacobian"].get<double>(), report["hex"]["covering"].get<bool>());
+  if (!out_dir.empty()) std::cout << "  journal: " << (fs::path(out_dir) / "auto.jsonl").string() << "\n";
+  return kExitOk;
+}
+
 int run_demo(const std::string& out_dir, const CommonOptions& common) {
   const fs::path out = out_dir;
   std::error_code ec;
@@ -456,6 +527,24 @@ int main(int argc, char** argv) {
   run->add_option("--out", out_dir, "Folder for report.json and exports");
   run->add_flag("--json", common.json, "Print the report as JSON");
 
+  std::string suggest_journal;
+  auto* suggest = app.add_subcommand("suggest", "Run a journal, then list the sheets to add or remove next, each tried");
+  suggest->add_option("JOURNAL", suggest_journal, "Journal file (.jsonl)")->required();
+  suggest->add_flag("--json", common.json, "Print the report as JSON (its 'suggestions' key)");
+
+  std::string auto_part, auto_out;
+  std::optional<std::size_t> auto_tets;
+  std::optional<double> auto_tau;
+  double auto_time = 120;
+  auto* autob = app.add_subcommand("auto", "Block a part with no picks: suggested sheets, tried and kept when they help");
+  autob->add_option("PART", auto_part, "CAD or mesh file")->required();
+  autob->add_option("--tets", auto_tets, "Target tet count when meshing CAD")->check(tets_range);
+  autob->add_option("--tau", auto_tau, "MBO diffusion time of the field (see frame)")->check(kFinite & CLI::PositiveNumber);
+  autob->add_option("--time-limit", auto_time, "Seconds the search may take (default 120)")
+      ->check(kFinite & CLI::Range(0.001, 3600.0));
+  autob->add_option("--out", auto_out, "Folder for auto.jsonl (the journal of the sheets chosen) and the report");
+  autob->add_flag("--json", common.json, "Print the report as JSON");
+
   std::string demo_out = "dualblock-demo";
   auto* demo = app.add_subcommand("demo", "Run the pipeline on the embedded default part");
   demo->add_option("--out", demo_out, "Output folder")->capture_default_str();
@@ -476,7 +565,7 @@ int main(int argc, char** argv) {
                     "the working folder); resume with dualblock run");
 
   // Model scripts: every command that loads a model takes them.
-  for (CLI::App* sub : {info, frame, sheet, scan, run, demo, serve}) {
+  for (CLI::App* sub : {info, frame, sheet, scan, run, demo, serve, suggest, autob}) {
     sub->add_flag("--trust-geo", common.trust_geo,
                   "Let a .geo run shell commands and read files outside its folder (refused otherwise)");
     sub->add_option("--geo-time-limit", common.geo_time_limit_s,
@@ -507,6 +596,8 @@ int main(int argc, char** argv) {
     }
     if (*scan) return run_scan(model_path, tets, scan_tau, scan_at, scan_dir, scan_range, scan_step, common);
     if (*run) return run_journal_command(journal, out_dir, common);
+    if (*suggest) return run_suggest_command(suggest_journal, common);
+    if (*autob) return run_auto_command(auto_part, auto_tets, auto_tau, auto_time, auto_out, common);
     if (*demo) return run_demo(demo_out, common);
     if (*serve) {
       if (!serve_open.empty()) serve_options.open = serve_open;

@@ -60,6 +60,8 @@ const std::map<std::string, std::map<std::string, FieldSpec>>& vocabulary() {
         {"smooth", {FieldType::boolean, false}},
         {"optimise", {FieldType::boolean, false}}}},
       {"export", {{"path", {FieldType::string, true}}}},
+      {"suggest", {{"try", {FieldType::boolean, false}}}},
+      {"auto", {{"time_limit", {FieldType::positive_number, false}}}},
       {"undo", {}},
       {"redo", {}},
   };

@@ -46,6 +46,14 @@ nlohmann::json blocks_report(const BlockStructure& blocks);
 // histogram{bins,lo,hi,counts},max_boundary_distance}
 nlohmann::json hex_report(const HexStage& hex);
 
+struct SuggestStage;
+struct AutoStage;
+// suggestions.{sheets, violations, valid, score, tried, seconds, list: [{rank, command, source, rule, reason,
+// priority, replaces, trial: {status, message, tets, violations, valid, score}}]}.
+nlohmann::json suggestions_report(const SuggestStage& stage);
+// auto.{status, tried, accepted, backtracks, rounds, seconds, time_limit, timed_out, sheets, commands, moves}.
+nlohmann::json auto_report(const AutoStage& stage);
+
 // A short human-readable rendering of model_report's keys.
 std::string format_model_report(const nlohmann::json& report);
 

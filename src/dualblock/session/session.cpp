@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "dualblock/assist/trace_command.h"
 #include "dualblock/hex/block_angles.h"
 #include "dualblock/hex/hex_volume.h"
 #include "dualblock/io/atomic_write.h"
@@ -55,7 +56,7 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
     state_ = std::move(before);
     return ok;
   }
-  if (cmd != "export" && cmd != "scan") {
+  if (cmd != "export" && cmd != "scan" && cmd != "suggest") {
     undo_.push_back(std::move(before));
     redo_.clear();
     if (undo_.size() > std::max<std::size_t>(options_.undo_depth, 1)) {
@@ -77,6 +78,8 @@ Status Session::dispatch(const std::string& cmd, const nlohmann::json& command, 
   if (cmd == "blocks") return run_blocks();
   if (cmd == "hex") return run_hex(command);
   if (cmd == "export") return run_export(command, base_dir);
+  if (cmd == "suggest") return run_suggest(command);
+  if (cmd == "auto") return run_auto(command);
   return internal_error("command '" + cmd + "' is validated but not implemented");
 }
 
@@ -123,6 +126,8 @@ Status Session::load(const nlohmann::json& command, const std::filesystem::path&
   state_.check.reset();
   state_.blocks.reset();
   state_.hex.reset();
+  state_.suggest.reset();
+  state_.auto_run.reset();
   return Ok{};
 }
 
@@ -156,6 +161,8 @@ Status Session::frame(const nlohmann::json& command) {
   stage->singularities = detect_singularities(state_.model->mesh, stage->field);
   state_.frames = stage;
   state_.scans.clear();
+  state_.suggest.reset();
+  state_.auto_run.reset();
   if (auto ok = retrace_sheets(*stage); !ok) return ok;
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   state_.check.reset();
@@ -167,15 +174,6 @@ Status Session::frame(const nlohmann::json& command) {
 namespace {
 Vec3 vec3_of(const nlohmann::json& v) { return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()}; }
 std::string point_text(const Vec3& p) { return fmt::format("({:.6g}, {:.6g}, {:.6g})", p[0], p[1], p[2]); }
-// Within the part's bounding box grown by its diagonal: farther points are no pick of the part (and
-// squared distances to them overflow).
-bool near_the_part(const TetMesh& mesh, const Vec3& p) {
-  const auto b = mesh.bounding_box();
-  const double diagonal = std::hypot(b[3] - b[0], b[4] - b[1], b[5] - b[2]);
-  for (int k = 0; k < 3; ++k)
-    if (!(p[k] >= b[k] - diagonal && p[k] <= b[k + 3] + diagonal)) return false;
-  return true;
-}
 }  // namespace
 
 // The sheets belong to the picks, not to the field: a new field traces each again from its command,
@@ -231,46 +229,14 @@ const BoundaryProjector& Session::projector() {
 
 Expected<DualSheet> Session::trace(const nlohmann::json& command) {
   const std::string cmd = command.at("cmd").get<std::string>();
-  const bool boundary = cmd == "boundary_sheet";
-  const char* name = cmd.c_str();
-  if (!state_.model) return input_error(fmt::format("'{}': no model is loaded (run 'load' first)", name));
-  if (!state_.frames) return input_error(fmt::format("'{}': no frame field (run 'frame' first)", name));
-  const Vec3 at = vec3_of(command.at("at"));
-  if (!near_the_part(state_.model->mesh, at))
-    return input_error(fmt::format("'{}': the point {} is outside the part", name, point_text(at)));
-  Expected<DualSheet> sheet = input_error("");
-  if (boundary) {
-    const BoundaryProjectionResult nearest = projector().project_on_boundary(at);
-    if (!nearest.face.valid()) return input_error("'boundary_sheet': the model has no boundary faces");
-    BoundarySheetChoice choice;
-    if (command.contains("surfaces"))
-      for (const auto& s : command.at("surfaces")) choice.surfaces.push_back(SurfaceId(s.get<std::uint32_t>()));
-    if (command.contains("offset")) choice.offset = command.at("offset").get<double>();
-    if (command.contains("follow_smooth")) choice.follow_smooth = command.at("follow_smooth").get<bool>();
-    sheet = trace_boundary_sheet(state_.model->mesh, state_.model->geometry, state_.frames->field,
-                                 state_.frames->singularities, nearest.face, options_.sheet, choice);
-  } else if (cmd == "plane_sheet") {
-    const Vec3 normal = vec3_of(command.at("normal"));
-    if (!(norm(normal) > 0)) return input_error("'plane_sheet': 'normal' must not be the zero vector");
-    if (!locator().inside(at))
-      return input_error(fmt::format("'plane_sheet': the point {} is outside the part", point_text(at)));
-    sheet = trace_plane_sheet(state_.model->mesh, state_.frames->field, state_.frames->singularities, locator(), at,
-                              normal, options_.sheet);
-  } else {
-    const Vec3 dir = vec3_of(command.at("dir"));
-    if (!(norm(dir) > 0)) return input_error("'sheet': 'dir' must not be the zero vector");
-    if (!locator().inside(at))
-      return input_error(fmt::format("'sheet': the point {} is outside the part", point_text(at)));
-    // Through the picked point itself (not its tet's centre): the journal's points are the sheet's.
-    if (command.contains("snap"))
-      sheet = trace_sheet_snapped(state_.model->mesh, state_.frames->field, state_.frames->singularities, locator(), at,
-                                  dir, command.at("snap").get<double>(), options_.sheet);
-    else
-      sheet = trace_sheet(state_.model->mesh, state_.frames->field, state_.frames->singularities, locator(), at, dir,
-                          options_.sheet);
-  }
-  if (!sheet) return Error{sheet.error().kind, fmt::format("'{}' at {}: {}", name, point_text(at), sheet.error().message)};
-  return sheet;
+  if (!state_.model) return input_error(fmt::format("'{}': no model is loaded (run 'load' first)", cmd));
+  if (!state_.frames) return input_error(fmt::format("'{}': no frame field (run 'frame' first)", cmd));
+  return trace_sheet_command(command, tracer());
+}
+
+SheetTracer Session::tracer() {
+  return SheetTracer{state_.model->mesh, state_.model->geometry, state_.frames->field, state_.frames->singularities,
+                     locator(), projector(), options_.sheet};
 }
 
 Expected<std::shared_ptr<const DualSheet>> Session::preview_sheet(const nlohmann::json& command) {
@@ -507,6 +473,12 @@ nlohmann::json Session::report() const {
     r["hex"] = hex_report(*state_.hex);
     r["timings_s"]["hex"] = state_.hex->seconds;
   }
+  if (state_.suggest && state_.suggest->frames == state_.frames.get()) {
+    std::vector<std::uint32_t> ids;
+    for (const auto& s : state_.sheets) ids.push_back(s.id);
+    if (ids == state_.suggest->sheet_ids) r["suggestions"] = suggestions_report(*state_.suggest);
+  }
+  if (state_.auto_run) r["auto"] = auto_report(*state_.auto_run);
   return r;
 }
 

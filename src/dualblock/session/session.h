@@ -7,6 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dualblock/assist/auto_search.h"
+#include "dualblock/assist/suggest_sheets.h"
+#include "dualblock/assist/trace_command.h"
 #include "dualblock/core/error.h"
 #include "dualblock/core/log.h"
 #include "dualblock/frame/generate_frame_field.h"
@@ -86,6 +89,24 @@ struct HexStage {
   double seconds = 0;
 };
 
+// A `suggest` on the current sheets: a report, not a state (shown while the sheets and field are these).
+struct SuggestStage {
+  nlohmann::json command;
+  SuggestResult result;
+  std::vector<std::uint32_t> sheet_ids;  // the sheets it was made for
+  const FrameStage* frames = nullptr;    // on this field
+};
+
+// What an `auto` did: the search, the verdict of the state it left and the commands that give it.
+struct AutoStage {
+  nlohmann::json command;
+  AutoResult search;
+  std::string status;                   // "blocked" or "partial"
+  std::vector<nlohmann::json> commands;  // the sheets' commands, then check, blocks and hex as run
+  double time_limit_s = 0;
+  double seconds = 0;
+};
+
 struct SessionOptions {
   LoadOptions load;     // defaults for "load" (a command's own fields win)
   FrameFieldOptions frame;  // defaults for "frame"
@@ -113,6 +134,8 @@ struct SessionState {
   std::shared_ptr<const CheckStage> check;   // downstream of sheets
   std::shared_ptr<const BlockStage> blocks;  // downstream of check
   std::shared_ptr<const HexStage> hex;       // downstream of blocks
+  std::shared_ptr<const SuggestStage> suggest;  // reported while its sheets are the current ones
+  std::shared_ptr<const AutoStage> auto_run;    // the last `auto` (dropped by load and frame)
 };
 
 class Session {
@@ -156,10 +179,16 @@ class Session {
   Status run_check(const nlohmann::json& command);
   Status run_blocks();
   Status run_hex(const nlohmann::json& command);
+  Status run_suggest(const nlohmann::json& command);
+  Status run_auto(const nlohmann::json& command);
+  AutoVerdict verify_sheets(const std::vector<AssistSheet>& sheets);  // blocks + hex cells 3, state restored
+  Status finish_auto(AutoStage& stage);  // check, blocks, hex of the chosen sheets; the status
+  std::vector<AssistSheet> assist_sheets() const;
   Status run_export(const nlohmann::json& command, const std::filesystem::path& base_dir) const;
   Status dispatch(const std::string& cmd, const nlohmann::json& command, const std::filesystem::path& base_dir);
   Status append_to_journal_file(const nlohmann::json& command);
   Expected<DualSheet> trace(const nlohmann::json& command);
+  SheetTracer tracer();  // needs a model and a frame field
   std::vector<SheetRef> sheet_refs() const;
   // Lazily built per model; they keep references into *model_.
   const TetLocator& locator();
