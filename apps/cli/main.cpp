@@ -373,12 +373,13 @@ int run_suggest_command(const std::string& journal, const CommonOptions& common)
 }
 
 // load, frame, auto; DIR/auto.jsonl is the plain journal of what auto chose (`dualblock run` replays it).
-int run_auto_command(const std::string& part, std::optional<std::size_t> tets, std::optional<double> tau, double time_limit,
-                     const std::string& out_dir, const CommonOptions& common) {
+int run_auto_command(const std::string& part, std::optional<std::size_t> tets, std::optional<double> tau,
+                     const std::string& source, double time_limit, const std::string& out_dir, const CommonOptions& common) {
   Session session(session_options(common));
   nlohmann::json load = {{"cmd", "load"}, {"path", fs::absolute(part).string()}};
   if (tets) load["tets"] = *tets;
   nlohmann::json frame = {{"cmd", "frame"}};
+  if (source == "file") frame["source"] = "file";
   if (tau) frame["tau"] = *tau;
   for (const nlohmann::json& c : {load, frame, nlohmann::json{{"cmd", "auto"}, {"time_limit", time_limit}}})
     if (auto ok = session.execute(c, fs::current_path()); !ok) return report_error(ok.error());
@@ -536,10 +537,14 @@ int main(int argc, char** argv) {
   std::optional<std::size_t> auto_tets;
   std::optional<double> auto_tau;
   double auto_time = 120;
+  std::string auto_source = "generate";
   auto* autob = app.add_subcommand("auto", "Block a part with no picks: suggested sheets, tried and kept when they help");
   autob->add_option("PART", auto_part, "CAD or mesh file")->required();
   autob->add_option("--tets", auto_tets, "Target tet count when meshing CAD")->check(tets_range);
   autob->add_option("--tau", auto_tau, "MBO diffusion time of the field (see frame)")->check(kFinite & CLI::PositiveNumber);
+  autob->add_option("--source", auto_source, "generate the field, or file (the frames stored in a GMDS .vtk)")
+      ->check(CLI::IsMember({"generate", "file"}))
+      ->capture_default_str();
   autob->add_option("--time-limit", auto_time, "Seconds the search may take (default 120)")
       ->check(kFinite & CLI::Range(0.001, 3600.0));
   autob->add_option("--out", auto_out, "Folder for auto.jsonl (the journal of the sheets chosen) and the report");
@@ -597,7 +602,7 @@ int main(int argc, char** argv) {
     if (*scan) return run_scan(model_path, tets, scan_tau, scan_at, scan_dir, scan_range, scan_step, common);
     if (*run) return run_journal_command(journal, out_dir, common);
     if (*suggest) return run_suggest_command(suggest_journal, common);
-    if (*autob) return run_auto_command(auto_part, auto_tets, auto_tau, auto_time, auto_out, common);
+    if (*autob) return run_auto_command(auto_part, auto_tets, auto_tau, auto_source, auto_time, auto_out, common);
     if (*demo) return run_demo(demo_out, common);
     if (*serve) {
       if (!serve_open.empty()) serve_options.open = serve_open;

@@ -92,7 +92,10 @@ std::vector<double> hex_jacobians_of(const HexStage& hex) {
 constexpr std::pair<const char*, const char*> kCommandAliases[] = {
     {"/api/load", "load"},     {"/api/frame", "frame"}, {"/api/remove", "remove_sheet"},
     {"/api/undo", "undo"},     {"/api/redo", "redo"},   {"/api/check", "check"},
-    {"/api/blocks", "blocks"}, {"/api/hex", "hex"},     {"/api/export", "export"}, {"/api/scan", "scan"}};
+    {"/api/blocks", "blocks"}, {"/api/hex", "hex"},     {"/api/export", "export"}, {"/api/scan", "scan"},
+    // assist: `suggest` answers with state.report.suggestions (each entry's command posts to /api/command);
+    // `auto` runs the search (progress "auto", cancellable) and answers with state.report.auto.
+    {"/api/suggest", "suggest"}, {"/api/auto", "auto"}};
 
 }  // namespace
 

@@ -21,6 +21,7 @@ double AutoVerdict::badness() const {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+constexpr int kMaxSideways = 3;
 
 struct Move {
   SheetSuggestion suggestion;
@@ -41,6 +42,7 @@ struct Search {
   std::map<std::string, AutoVerdict> verdicts;  // by the sheets' commands
   AutoResult result;
   double best_rank[3] = {INFINITY, INFINITY, INFINITY};
+  int sideways_run = 0;  // sideways moves in a row (kMaxSideways at most)
 
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
   bool out_of_time() const { return elapsed() > options.time_limit_s; }
@@ -108,11 +110,27 @@ void Search::seed() {
   SheetSetScore now = score(sheets);
   for (const SheetSuggestion& sug : s.suggestions) {
     if (sug.source != "feature" || out_of_time()) continue;
-    auto traced = cached_trace(in, sug.command, cache);
+    SheetSuggestion pick = sug;
+    auto traced = cached_trace(in, pick.command, cache);
     ++result.tried;
+    if (traced && traced->status == SheetStatus::stopped && pick.command["cmd"] == "sheet") {
+      pick.command["snap"] = std::round(options.suggest.snap_edges * mean_edge_length(in.mesh) * 1e4) / 1e4;
+      pick.reason += " (snapped)";
+      traced = cached_trace(in, pick.command, cache);
+      ++result.tried;
+    }
+    // The field runs elsewhere (a prism's sides): the plane itself, when it closes.
+    if (traced && pick.command["cmd"] == "sheet" && traced->start_angle_deg > options.suggest.plane_beyond_deg) {
+      SheetSuggestion plane = sug;
+      plane.command = {{"cmd", "plane_sheet"}, {"at", sug.command["at"]}, {"normal", sug.command["dir"]}};
+      plane.reason += " (as a plane)";
+      auto flat = cached_trace(in, plane.command, cache);
+      ++result.tried;
+      if (flat && flat->status == SheetStatus::closed) pick = plane, traced = flat;
+    }
     if (!traced || traced->status != SheetStatus::closed) continue;
     std::vector<AssistSheet> with = sheets;
-    with.push_back({next_id, sug.command, traced});
+    with.push_back({next_id, pick.command, traced});
     const SheetSetScore after = score(with);
     auto heavy = [](const SheetSetScore& x) {
       std::size_t n = 0;
@@ -120,7 +138,7 @@ void Search::seed() {
       return n;
     };
     if (heavy(after) > heavy(now)) continue;
-    apply(sug, traced, after.score, "add");
+    apply(pick, traced, after.score, "add");
     now = after;
   }
   for (std::size_t i = sheets.size(); i-- > 0 && !out_of_time();) {
@@ -150,9 +168,28 @@ bool Search::round() {
   SuggestOptions o = options.suggest;
   o.max_suggestions = std::numeric_limits<std::size_t>::max();
   const BlockStructure* no_blocks = nullptr;
-  const SuggestResult s = suggest_sheets(in, sheets, no_blocks, o, &cache);
+  SuggestResult s = suggest_sheets(in, sheets, no_blocks, o, &cache);
   result.tried += s.tried;
+  // Valid but not blocked: taking a sheet away is a move too (each tried as the suggestions are).
+  if (verdict)
+    for (const AssistSheet& a : sheets) {
+      SheetSuggestion drop;
+      drop.command = {{"cmd", "remove_sheet"}, {"id", a.id}};
+      drop.reason = fmt::format("valid, not blocked: without sheet {}", a.id);
+      std::vector<AssistSheet> without = sheets;
+      std::erase_if(without, [&](const AssistSheet& x) { return x.id == a.id; });
+      const SheetSetScore after = score(without);
+      ++result.tried;
+      drop.trial = {true, "removed", "", 0, after.violations, after.valid, after.score};
+      s.suggestions.push_back(std::move(drop));
+    }
+  auto usable = [](const SheetSuggestion& x) { return x.trial.status == "closed" || x.trial.status == "removed"; };
+  std::stable_sort(s.suggestions.begin(), s.suggestions.end(), [&](const SheetSuggestion& a, const SheetSuggestion& b) {
+    if (usable(a) != usable(b)) return usable(a);
+    return usable(a) && a.trial.score < b.trial.score;
+  });
   const SheetSuggestion* chosen = nullptr;
+  const SheetSuggestion* sideways = nullptr;
   double chosen_score = now.score;
   std::size_t verified = 0;
   double best_badness = verdict ? verdict->badness() : INFINITY;
@@ -163,6 +200,11 @@ bool Search::round() {
     if (t.status == "closed" && sheets.size() >= options.max_sheets) continue;
     if (!verdict) {
       if (t.score < chosen_score - 1e-9) chosen = &sug, chosen_score = t.score;
+      // While no three sheets meet, one sheet rarely changes the score: the best added sheet is taken
+      // anyway, a few times in a row (a sideways move).
+      if (!sideways && now.dual->nodes.empty() && t.status == "closed" && sideways_run < kMaxSideways &&
+          t.score <= now.score + kSheetWeight + 1e-9)
+        sideways = &sug;
       continue;
     }
     // Valid now: candidates that stay valid, meshed in the order of their check scores (the list's).
@@ -175,6 +217,12 @@ bool Search::round() {
     if (traced) next.push_back({next_id, sug.command, traced});
     const double b = verify(next).badness();
     if (b < best_badness) chosen = &sug, best_badness = b, chosen_score = t.score;
+  }
+  if (!chosen && sideways) {
+    chosen = sideways, chosen_score = sideways->trial.score;
+    ++sideways_run;
+  } else if (chosen) {
+    sideways_run = 0;
   }
   if (chosen) {
     apply(*chosen, chosen->trial.status == "closed" ? cached_trace(in, chosen->command, cache) : nullptr, chosen_score,

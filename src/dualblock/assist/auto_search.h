@@ -26,7 +26,7 @@ struct AutoVerdict {
 struct AutoOptions {
   double time_limit_s = 120;
   std::size_t max_sheets = 64;
-  std::size_t verify_per_round = 4;  // valid candidates meshed per round, best check scores first
+  std::size_t verify_per_round = 8;  // valid candidates meshed per round, best check scores first
   SuggestOptions suggest;
 };
 

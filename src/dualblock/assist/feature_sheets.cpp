@@ -119,13 +119,18 @@ void mid_sheets(const SheetTracer& in, double h, const std::vector<SurfaceShape>
     }
     for (std::size_t i = 0; i + 1 < merged.size(); ++i) {
       const Level &a = merged[i], &c = merged[i + 1];
-      const double m = 0.5 * (a.at + c.at);
+      // Between a face and a ridge or apex (a prism's side and the edge across), the sheet of the blocks
+      // that meet inside lies nearer the face: both are suggested.
+      std::vector<double> fractions = {0.5};
+      if (a.surfaces.empty() != c.surfaces.empty()) fractions.push_back(a.surfaces.empty() ? 0.7 : 0.3);
+      for (double f : fractions) {
+      const double m = a.at + f * (c.at - a.at);
       const auto at = level_pick(in, d, m, h);
       if (!at) continue;
       SheetSuggestion sug;
       sug.command = {{"cmd", "sheet"}, {"at", point_json(*at, scale)}, {"dir", direction_json(d)}};
       sug.source = "feature";
-      sug.reason = fmt::format("mid-sheet between {} and {} along {}", surfaces_words(a), surfaces_words(c),
+      sug.reason = fmt::format("{} between {} and {} along {}", f == 0.5 ? "mid-sheet" : "sheet", surfaces_words(a), surfaces_words(c),
                                direction_words(d));
       for (const Level* l : {&a, &c})
         for (auto t : l->surfaces)
@@ -134,8 +139,10 @@ void mid_sheets(const SheetTracer& in, double h, const std::vector<SurfaceShape>
             sug.curves.push_back(curve);
             sug.reason += fmt::format("; beside the mirror plane of concave curve {} (surface {})", curve, t);
           }
-      sug.priority = 3 + (a.surfaces.empty() ? 0 : 0.5) + (c.surfaces.empty() ? 0 : 0.5);
+      sug.priority = 3 + (a.surfaces.empty() ? 0 : 0.5) + (c.surfaces.empty() ? 0 : 0.5) - (f != 0.5 ? 0.25 : 0);
+      if (f != 0.5) sug.reason += fmt::format(" ({:.0f}% of the way from the face)", 100 * std::min(f, 1 - f));
       out.push_back(std::move(sug));
+      }
     }
   }
 }

@@ -10,7 +10,8 @@
 namespace dualblock {
 
 struct SheetSetScore {
-  // kNoNodeWeight when no three sheets meet (rule 1), plus violation_weight per violation, plus
+  // kNoNodeWeight when no three sheets meet (rule 1), less kCrossingWeight for each pair of sheets that
+  // cross (3 at most), plus violation_weight per violation, plus
   // kSheetWeight per sheet (of two sets equally valid, the smaller is better).
   double score = 0;
   double violation_score = 0;  // the same without the sheets' share
@@ -22,6 +23,10 @@ struct SheetSetScore {
 
 inline constexpr double kNoNodeWeight = 1000;
 inline constexpr double kSheetWeight = 0.01;
+inline constexpr double kCrossingWeight = 100;
+
+// Pairs of distinct sheets crossing one tet. Cost: O(memberships).
+std::size_t crossing_pairs(const DualStructure& dual);
 
 // Rule 1 weighs kNoNodeWeight; a stopped sheet (8) and sheets side by side (7) weigh more than a zone
 // holding too much (2-6) or left out (9-11): they never become valid by adding sheets.

@@ -90,6 +90,45 @@ std::uint32_t next_id_of(const std::vector<AssistSheet>& sheets) {
   return id + 1;
 }
 
+
+std::optional<SheetSuggestion> plane_variant(const SheetTracer& in, const SheetSuggestion& s, const SuggestOptions& options,
+                                             TraceCache& cache) {
+  if (s.trial.status != "closed" && s.trial.status != "stopped") return std::nullopt;
+  if (s.command["cmd"] != "sheet" || s.source != "feature") return std::nullopt;
+  const auto traced = cached_trace(in, s.command, cache);
+  if (!traced || !(traced->start_angle_deg > options.plane_beyond_deg)) return std::nullopt;
+  SheetSuggestion plane = s;
+  plane.command = {{"cmd", "plane_sheet"}, {"at", s.command["at"]}, {"normal", s.command["dir"]}};
+  plane.trial = {};
+  plane.reason += fmt::format(" (as a plane: the field's axis there is {:.0f} deg from it)", traced->start_angle_deg);
+  return plane;
+}
+
+// Traces the suggestion (through the cache) and scores the sheets with it.
+void try_suggestion(const SheetTracer& in, const std::vector<AssistSheet>& sheets, std::uint32_t next_id,
+                    const SuggestOptions& options, TraceCache& cache, SheetSuggestion& s) {
+  SuggestionTrial& t = s.trial;
+  t.tried = true;
+  std::shared_ptr<const DualSheet> traced;
+  if (s.command["cmd"] != "remove_sheet") {
+    traced = cached_trace(in, s.command, cache, &t.message);
+    if (!traced) {
+      t.status = "error";
+      return;
+    }
+    t.status = traced->status == SheetStatus::closed ? "closed" : "stopped";
+    t.tets = traced->tets().size();
+    if (!traced->stops.empty()) t.message = traced->stops.front().message;
+  } else {
+    t.status = "removed";
+  }
+  const SheetSetScore after =
+      score_sheet_set(in.mesh, in.geometry, in.singularities, sheets_after(sheets, s, traced.get(), next_id), options.validity);
+  t.violations = after.violations;
+  t.valid = after.valid;
+  t.score = after.score;
+}
+
 }  // namespace
 
 std::shared_ptr<const DualSheet> cached_trace(const SheetTracer& in, const nlohmann::json& command, TraceCache& cache,
@@ -137,29 +176,27 @@ SuggestResult suggest_sheets(const SheetTracer& in, const std::vector<AssistShee
   result.score = now.score;
   result.suggestions = gather(in, h, sheets, blocks, now, options, cache);
   const std::uint32_t next_id = next_id_of(sheets);
-  for (SheetSuggestion& s : result.suggestions) {
+  for (std::size_t i = 0; i < result.suggestions.size(); ++i) {
     if (!options.try_them || result.tried >= options.max_tries) break;
-    SuggestionTrial& t = s.trial;
-    t.tried = true;
+    try_suggestion(in, sheets, next_id, options, cache, result.suggestions[i]);
     ++result.tried;
-    std::shared_ptr<const DualSheet> traced;
-    if (s.command["cmd"] != "remove_sheet") {
-      traced = cached_trace(in, s.command, cache, &t.message);
-      if (!traced) {
-        t.status = "error";
-        continue;
-      }
-      t.status = traced->status == SheetStatus::closed ? "closed" : "stopped";
-      t.tets = traced->tets().size();
-      if (!traced->stops.empty()) t.message = traced->stops.front().message;
-    } else {
-      t.status = "removed";
+    // A field sheet whose frame axis is far from the direction asked for: the plane the user meant.
+    if (auto plane = plane_variant(in, result.suggestions[i], options, cache))
+      if (std::none_of(result.suggestions.begin(), result.suggestions.end(),
+                       [&](const SheetSuggestion& o) { return o.command == plane->command; }))
+        result.suggestions.push_back(std::move(*plane));
+    // A field sheet that stops usually closes a few edges to one side: the same pick with snap.
+    const SheetSuggestion& s = result.suggestions[i];
+    if (s.trial.status == "stopped" && s.command["cmd"] == "sheet" && !s.command.contains("snap")) {
+      SheetSuggestion snap = s;
+      snap.command["snap"] = std::round(options.snap_edges * h * 1e4) / 1e4;
+      snap.trial = {};
+      snap.priority -= 0.5;
+      snap.reason += fmt::format(" (snapped: the pick stops at {})", s.trial.message);
+      if (std::none_of(result.suggestions.begin(), result.suggestions.end(),
+                       [&](const SheetSuggestion& o) { return o.command == snap.command; }))
+        result.suggestions.push_back(std::move(snap));
     }
-    const SheetSetScore after =
-        score_sheet_set(in.mesh, in.geometry, in.singularities, sheets_after(sheets, s, traced.get(), next_id), options.validity);
-    t.violations = after.violations;
-    t.valid = after.valid;
-    t.score = after.score;
   }
   auto rank = [](const SheetSuggestion& s) {
     if (!s.trial.tried) return 1;

@@ -16,6 +16,8 @@ struct SuggestOptions {
   bool try_them = true;              // trace each and check the sheets with it
   std::size_t max_tries = 200;       // bound on the suggestions tried (by priority)
   std::size_t max_suggestions = 40;  // bound on the list returned
+  double plane_beyond_deg = 15;      // a feature sheet whose field axis is farther is suggested as a plane_sheet too
+  double snap_edges = 6;             // a field sheet that stops is tried again with snap this many edges
   ValidityOptions validity;
   FeatureSheetOptions features;
 };
@@ -41,7 +43,9 @@ struct SuggestResult {
 // an edge of the pick with its normal within 25 degrees, or a boundary sheet on the same surface), the
 // violations of `sheets` (violation_sheets), and, with `blocks`, the blocks whose corner is flat or
 // inverted next to a concave curve (its mirror sheets first). Duplicates (same command) are merged.
-// Tried: a closed sheet scores the sheets with it; a stopped one scores too (rule 8 weighs on it).
+// Tried: a closed sheet scores the sheets with it; a stopped one scores too (rule 8 weighs on it), and a
+// stopped field sheet is suggested again with `snap` (SuggestOptions::snap_edges), and a feature sheet
+// whose frame axis is more than plane_beyond_deg from its direction as a `plane_sheet`; tried in turn.
 // Cost: O(#T) per feature level once (cached), then one trace and one check per suggestion tried.
 SuggestResult suggest_sheets(const SheetTracer& in, const std::vector<AssistSheet>& sheets, const BlockStructure* blocks,
                              const SuggestOptions& options = {}, TraceCache* cache = nullptr);
