@@ -41,3 +41,9 @@ target_compile_definitions(bench_singularities PRIVATE DUALBLOCK_SHARED_DIR="${D
 # report.html's hex mesh picture at 100k hexes (issue 22: <= 1 s).
 add_executable(bench_report report_bench.cpp)
 target_link_libraries(bench_report PRIVATE dualblock_core)
+
+# `auto` over every shared model: blocked or not, sheets, blocks, min SJ, seconds (issue 18).
+add_executable(bench_auto auto_bench.cpp)
+target_link_libraries(bench_auto PRIVATE dualblock_core)
+target_compile_definitions(bench_auto PRIVATE DUALBLOCK_SHARED_DIR="${DUALBLOCK_SHARED_DIR}"
+                                              DUALBLOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
