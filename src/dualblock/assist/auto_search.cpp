@@ -22,6 +22,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr int kMaxSideways = 3;
+constexpr int kMaxEscapes = 16;
 
 struct Move {
   SheetSuggestion suggestion;
@@ -43,6 +44,7 @@ struct Search {
   AutoResult result;
   double best_rank[3] = {INFINITY, INFINITY, INFINITY};
   int sideways_run = 0;  // sideways moves in a row (kMaxSideways at most)
+  int escapes = 0;       // moves out of a dead end (kMaxEscapes at most)
 
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
   bool out_of_time() const { return elapsed() > options.time_limit_s; }
@@ -101,7 +103,7 @@ struct Search {
   bool round();
 };
 
-// From no sheet: every closed feature sheet that adds no side-by-side or stopped sheet, then each
+// From no sheet: every closed starting feature sheet that adds no side-by-side or stopped sheet, then each
 // dropped again whose removal lowers the violations.
 void Search::seed() {
   SuggestOptions o = options.suggest;
@@ -109,7 +111,7 @@ void Search::seed() {
   const SuggestResult s = suggest_sheets(in, sheets, nullptr, o, &cache);
   SheetSetScore now = score(sheets);
   for (const SheetSuggestion& sug : s.suggestions) {
-    if (sug.source != "feature" || out_of_time()) continue;
+    if (sug.source != "feature" || !sug.starting || out_of_time()) continue;
     SheetSuggestion pick = sug;
     auto traced = cached_trace(in, pick.command, cache);
     ++result.tried;
@@ -154,7 +156,6 @@ void Search::seed() {
       now = after;
     }
   }
-  history.clear();  // the seed is not taken back move by move
 }
 
 // One move: the best suggestion that improves the state, else a step back. False when nothing is left.
@@ -167,8 +168,7 @@ bool Search::round() {
   progress(fmt::format("round {}: {} sheets, {} violations", result.rounds, sheets.size(), now.violations));
   SuggestOptions o = options.suggest;
   o.max_suggestions = std::numeric_limits<std::size_t>::max();
-  const BlockStructure* no_blocks = nullptr;
-  SuggestResult s = suggest_sheets(in, sheets, no_blocks, o, &cache);
+  SuggestResult s = suggest_sheets(in, sheets, verdict ? verdict->structure.get() : nullptr, o, &cache);
   result.tried += s.tried;
   // Valid but not blocked: taking a sheet away is a move too (each tried as the suggestions are).
   if (verdict)
@@ -218,6 +218,23 @@ bool Search::round() {
     const double b = verify(next).badness();
     if (b < best_badness) chosen = &sug, best_badness = b, chosen_score = t.score;
   }
+  // Valid, not blocked, and no valid neighbour is better: leave through the best sheet the blocks ask for
+  // (the check's score decides the next moves; the valid state stays the best one seen). Each such move
+  // is made once.
+  // Stuck with nothing to take back either: the best sheet not yet tried this way, once.
+  const char* kind = nullptr;
+  for (int pass = 0; pass < 2 && !chosen && escapes < kMaxEscapes; ++pass) {
+    if (pass == 0 && !verdict) continue;
+    if (pass == 1 && (!history.empty() || sideways)) break;
+    for (const SheetSuggestion& sug : s.suggestions)
+      if ((pass == 1 || sug.source == "blocks") && sug.trial.status == "closed" && !tabu.count(move_key(sug, sheets)) &&
+          sheets.size() < options.max_sheets) {
+        chosen = &sug, chosen_score = sug.trial.score, kind = "escape";
+        tabu.insert(move_key(sug, sheets));
+        ++escapes;
+        break;
+      }
+  }
   if (!chosen && sideways) {
     chosen = sideways, chosen_score = sideways->trial.score;
     ++sideways_run;
@@ -225,8 +242,8 @@ bool Search::round() {
     sideways_run = 0;
   }
   if (chosen) {
-    apply(*chosen, chosen->trial.status == "closed" ? cached_trace(in, chosen->command, cache) : nullptr, chosen_score,
-          chosen->command["cmd"] == "remove_sheet" ? "remove" : chosen->replaces ? "replace" : "add");
+    if (!kind) kind = chosen->command["cmd"] == "remove_sheet" ? "remove" : chosen->replaces ? "replace" : "add";
+    apply(*chosen, chosen->trial.status == "closed" ? cached_trace(in, chosen->command, cache) : nullptr, chosen_score, kind);
     return true;
   }
   if (history.empty()) return false;

@@ -18,6 +18,7 @@ struct AutoVerdict {
   std::size_t inverted = 0, blocks = 0, problems = 0;  // problems: blocks' conformity problems
   double min_scaled_jacobian = 0;
   std::string failure;  // why blocks or hex failed, when they did
+  std::shared_ptr<const BlockStructure> structure;  // when blocks ran: their problems give suggestions
   bool blocked() const { return checked && valid && conforming && covering && inverted == 0; }
   // 0 when blocked; otherwise larger the further from it (problems, inverted hexes, coverage, failure).
   double badness() const;
@@ -37,7 +38,7 @@ struct AutoCallbacks {
 };
 
 struct AutoMove {
-  std::string kind;  // "add", "remove", "replace", "undo" (a backtrack)
+  std::string kind;  // "add", "remove", "replace", "escape" (from a valid state the blocks fault), "undo" (a backtrack)
   nlohmann::json command;
   std::string reason;
   double score = 0;  // the check's score after it

@@ -140,6 +140,7 @@ void mid_sheets(const SheetTracer& in, double h, const std::vector<SurfaceShape>
             sug.reason += fmt::format("; beside the mirror plane of concave curve {} (surface {})", curve, t);
           }
       sug.priority = 3 + (a.surfaces.empty() ? 0 : 0.5) + (c.surfaces.empty() ? 0 : 0.5) - (f != 0.5 ? 0.25 : 0);
+      sug.starting = f == 0.5;
       if (f != 0.5) sug.reason += fmt::format(" ({:.0f}% of the way from the face)", 100 * std::min(f, 1 - f));
       out.push_back(std::move(sug));
       }

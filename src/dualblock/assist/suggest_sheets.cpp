@@ -59,6 +59,37 @@ void boost_mirrors(const TetMesh& mesh, const GeometryModel& geometry, const Blo
   }
 }
 
+// Sheets through the middle of the worst blocks (a flat or inverted corner), along the frame there: the
+// block is split where it folds (across an arch's opening, a prism's sharp corner).
+void block_sheets(const SheetTracer& in, const BlockStructure& blocks, std::vector<SheetSuggestion>& list) {
+  std::vector<std::uint32_t> bad;
+  for (std::uint32_t b = 0; b < blocks.blocks.size(); ++b)
+    if (blocks.blocks[b].min_corner_jacobian <= 0.1) bad.push_back(b);
+  std::stable_sort(bad.begin(), bad.end(), [&](auto a, auto b) {
+    return blocks.blocks[a].min_corner_jacobian < blocks.blocks[b].min_corner_jacobian;
+  });
+  const auto bb = in.mesh.bounding_box();
+  const double scale = std::hypot(bb[3] - bb[0], bb[4] - bb[1], bb[5] - bb[2]);
+  for (std::size_t k = 0; k < bad.size() && k < 4; ++k) {
+    const Block& block = blocks.blocks[bad[k]];
+    Vec3 c{0, 0, 0};
+    for (auto n : block.nodes) c = c + 0.125 * blocks.nodes[n].position;
+    const TetId t = in.locator.locate(c);
+    const auto at = inside_point(in.locator, c, in.mesh.tet_centroid(t));
+    if (!at) continue;
+    for (const Vec3& axis : frame_axes_at(in, *at)) {
+      SheetSuggestion s;
+      s.command = {{"cmd", "sheet"}, {"at", point_json(*at, scale)}, {"dir", direction_json(axis)}};
+      s.source = "blocks";
+      s.reason = fmt::format("block {} has a flat or inverted corner (scaled Jacobian {:.2g}): a sheet through its middle "
+                             "along frame axis {}",
+                             bad[k], block.min_corner_jacobian, direction_words(axis));
+      s.priority = 4;
+      list.push_back(std::move(s));
+    }
+  }
+}
+
 std::vector<SheetSuggestion> gather(const SheetTracer& in, double h, const std::vector<AssistSheet>& sheets,
                                     const BlockStructure* blocks, const SheetSetScore& now, const SuggestOptions& options,
                                     TraceCache& cache) {
@@ -72,7 +103,10 @@ std::vector<SheetSuggestion> gather(const SheetTracer& in, double h, const std::
     }
   for (SheetSuggestion& s : violation_sheets(in, h, sheets, *now.dual, *now.validity))
     if (s.command["cmd"] == "remove_sheet" || s.replaces || !already_there(in, sheets, s.command, h)) all.push_back(std::move(s));
-  if (blocks) boost_mirrors(in.mesh, in.geometry, *blocks, h, all);
+  if (blocks) {
+    boost_mirrors(in.mesh, in.geometry, *blocks, h, all);
+    block_sheets(in, *blocks, all);
+  }
   // One entry per command: the first reason, the highest priority.
   std::vector<SheetSuggestion> merged;
   for (SheetSuggestion& s : all) {

@@ -42,7 +42,8 @@ struct SuggestResult {
 // Sources: the feature sheets (feature_sheets) not already in `sheets` (an existing sheet passes within
 // an edge of the pick with its normal within 25 degrees, or a boundary sheet on the same surface), the
 // violations of `sheets` (violation_sheets), and, with `blocks`, the blocks whose corner is flat or
-// inverted next to a concave curve (its mirror sheets first). Duplicates (same command) are merged.
+// inverted next to a concave curve (its mirror sheets first) and sheets through the middle of the 4
+// worst such blocks along the frame's axes (source "blocks"). Duplicates (same command) are merged.
 // Tried: a closed sheet scores the sheets with it; a stopped one scores too (rule 8 weighs on it), and a
 // stopped field sheet is suggested again with `snap` (SuggestOptions::snap_edges), and a feature sheet
 // whose frame axis is more than plane_beyond_deg from its direction as a `plane_sheet`; tried in turn.

@@ -41,6 +41,7 @@ struct SheetSuggestion {
   std::string reason;      // plain words: which violation or which feature
   double priority = 0;     // before trying (higher first): the order suggestions are tried in
   std::vector<std::uint32_t> curves;  // concave curves it mirrors (feature suggestions)
+  bool starting = true;        // one of the sheets an expert starts from (feature sheets; `auto` seeds with them)
   std::uint32_t replaces = 0;  // a sheet to remove first (a stopped sheet picked again with snap); 0: none
   SuggestionTrial trial;
 };

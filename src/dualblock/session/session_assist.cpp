@@ -54,6 +54,7 @@ AutoVerdict Session::verify_sheets(const std::vector<AssistSheet>& sheets) {
     v.failure = ok.error().message;
     return v;
   }
+  v.structure = std::shared_ptr<const BlockStructure>(state_.blocks, &state_.blocks->blocks);
   const nlohmann::json blocks = blocks_report(state_.blocks->blocks);
   v.conforming = blocks.at("conforming").get<bool>();
   v.blocks = blocks.at("count").get<std::size_t>();
