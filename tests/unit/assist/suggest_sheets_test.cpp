@@ -171,4 +171,24 @@ TEST(Suggest, StoppedSheetGetsRemovedOrSnapped) {
   EXPECT_EQ(rule8[1].at("reason"), "rule 8: sheet 1 stops inside the part: its pick with snap (run remove_sheet 1 first)");
 }
 
+TEST(Suggest, FlatBlockGetsSheetsThroughItsMiddle) {
+  // HexMe bridge (a slab on two feet, the arch's opening under it): the three mid-sheets and the arch's
+  // O-grid give a valid structure whose block 1 spans the opening, flat at its corners on the ground.
+  auto s = open(DUALBLOCK_SHARED_DIR "/models/hexme/s09o_bridge.step", 30000,
+                {{{"at", {1.7262, 1.9103, 2.5}}, {"cmd", "sheet"}, {"dir", {0, 0, 1}}, {"snap", 2.4554}},
+                 {{"at", {8.385, 2.5, 2.371}}, {"cmd", "sheet"}, {"dir", {0, 1, 0}}},
+                 {{"at", {5.0, 1.457, 3.7369}}, {"cmd", "sheet"}, {"dir", {1, 0, 0}}},
+                 {{"at", {3.2103, 2.5212, 1.7407}}, {"cmd", "boundary_sheet"}},
+                 {{"cmd", "blocks"}}});
+  ASSERT_NE(s->blocks(), nullptr);
+  ASSERT_FALSE(s->blocks()->blocks.conforming);
+  const json list = suggest(*s);
+  const auto from_blocks = from(list, "blocks");
+  ASSERT_EQ(from_blocks.size(), 3u);  // one per frame axis at the block's middle
+  for (const json& e : from_blocks)
+    EXPECT_EQ(e.at("reason").get<std::string>().rfind("block 1 has a flat or inverted corner (scaled Jacobian ", 0), 0u);
+  EXPECT_EQ(list[0].at("source"), "blocks");
+  EXPECT_TRUE(list[0].at("trial").at("valid").get<bool>());  // the horizontal one under the slab keeps it valid
+}
+
 }  // namespace
