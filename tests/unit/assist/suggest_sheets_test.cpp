@@ -13,9 +13,10 @@ using nlohmann::json;
 
 namespace {
 
-std::unique_ptr<Session> open(const std::string& path, int tets, const std::vector<json>& commands = {}) {
+std::unique_ptr<Session> open(const std::string& path, int tets, const std::vector<json>& commands = {},
+                              json frame = {{"cmd", "frame"}}) {
   auto session = std::make_unique<Session>();
-  std::vector<json> all = {{{"cmd", "load"}, {"path", path}, {"tets", tets}}, {{"cmd", "frame"}}};
+  std::vector<json> all = {{{"cmd", "load"}, {"path", path}, {"tets", tets}}, frame};
   all.insert(all.end(), commands.begin(), commands.end());
   for (const json& c : all) {
     const Status s = session->execute(c, ".");
@@ -173,13 +174,15 @@ TEST(Suggest, StoppedSheetGetsRemovedOrSnapped) {
 
 TEST(Suggest, FlatBlockGetsSheetsThroughItsMiddle) {
   // HexMe bridge (a slab on two feet, the arch's opening under it): the three mid-sheets and the arch's
-  // O-grid give a valid structure whose block 1 spans the opening, flat at its corners on the ground.
+  // O-grid give a valid structure whose block 1 spans the opening, flat at its corners on the ground
+  // (on the field at tau 1, which these picks were made on).
   auto s = open(DUALBLOCK_SHARED_DIR "/models/hexme/s09o_bridge.step", 30000,
                 {{{"at", {1.7262, 1.9103, 2.5}}, {"cmd", "sheet"}, {"dir", {0, 0, 1}}, {"snap", 2.4554}},
                  {{"at", {8.385, 2.5, 2.371}}, {"cmd", "sheet"}, {"dir", {0, 1, 0}}},
                  {{"at", {5.0, 1.457, 3.7369}}, {"cmd", "sheet"}, {"dir", {1, 0, 0}}},
                  {{"at", {3.2103, 2.5212, 1.7407}}, {"cmd", "boundary_sheet"}},
-                 {{"cmd", "blocks"}}});
+                 {{"cmd", "blocks"}}},
+                {{"cmd", "frame"}, {"tau", 1}});
   ASSERT_NE(s->blocks(), nullptr);
   ASSERT_FALSE(s->blocks()->blocks.conforming);
   const json list = suggest(*s);
