@@ -173,6 +173,14 @@ TEST_F(DemoApi, BoundaryBufferIsTheMeshBoundary) {
   // The demo part is the box [0,4]x[0,2]x[0,1].
   for (float x : b.f32("positions")) ASSERT_TRUE(x >= -1e-4f && x <= 4 + 1e-4f);
   EXPECT_GT(b.count("segments"), 0u);
+  // One position per CAD vertex: the box's 8 corners are among them, on the box.
+  const std::size_t geom_vertices = s["report"]["geometry"]["vertices"];
+  ASSERT_EQ(b.count("geom_vertices"), 3 * geom_vertices);
+  EXPECT_GE(geom_vertices, 8u);
+  for (float x : b.f32("geom_vertices")) ASSERT_TRUE(x >= -1e-4f && x <= 4 + 1e-4f);
+  // A curve id per sharp segment, every one a curve of the part.
+  ASSERT_EQ(b.count("segment_curve"), b.count("segments") / 2);
+  for (std::uint32_t c : b.u32("segment_curve")) ASSERT_LT(c, s["report"]["geometry"]["curves"].get<std::size_t>());
 }
 
 TEST_F(DemoApi, SingularLinesAsPolylines) {
@@ -405,6 +413,37 @@ TEST(ServerApi, CubeBlocksHexAndExport) {
   EXPECT_EQ(b.count("jacobian"), hexes);
   EXPECT_EQ(b.count("quad_hex"), 6u * 4u);
   for (float v : b.f32("jacobian")) EXPECT_GT(v, 0.0f);
+  // The hexes a plane cuts, whole: z = 0.49 crosses the lower layer of the 2 x 2 x 2 cells.
+  r = post(api, "/api/hex_section", {{"origin", {0, 0, 0.49}}, {"normal", {0, 0, 1}}});
+  ASSERT_EQ(r.status, 200) << r.body;
+  b = parse_buffer(r.body);
+  EXPECT_EQ(b.header["meta"]["hexes"], 4);
+  EXPECT_EQ(b.count("quads"), 4u * 6u * 4u);
+  EXPECT_EQ(b.count("positions"), 3u * 18u);  // a 3 x 3 x 2 grid of nodes
+  EXPECT_EQ(post(api, "/api/hex_section", {{"origin", {0, 0, 0.49}}, {"normal", {0, 0, 0}}}).status, 400);
+  // Check after hex, nothing changed: the blocks and the hex mesh stay, and undo still undoes the hex.
+  r = post(api, "/api/check");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_FALSE(body_of(r)["changed"]);
+  s = body_of(r)["state"];
+  EXPECT_TRUE(s["hex"]);
+  EXPECT_EQ(s["history"]["undo"].back()["label"], "hex mesh");
+  EXPECT_EQ(s["history"]["undo"][2]["label"], "sheet #1");
+  EXPECT_EQ(s["history"]["undo"][2]["command"]["cmd"], "sheet");
+  EXPECT_EQ(get(api, "/api/hex").status, 200);
+  r = post(api, "/api/undo");
+  s = body_of(r)["state"];
+  EXPECT_FALSE(s["hex"]);
+  EXPECT_EQ(s["history"]["redo"][0]["label"], "hex mesh");
+  ASSERT_EQ(post(api, "/api/redo").status, 200);
+  // A pending preview's command is in the state, so a reloaded page can show it again.
+  const json command = {{"cmd", "sheet"}, {"at", {0.3, 0.3, 0.3}}, {"dir", {1, 0, 0}}};
+  ASSERT_EQ(post(api, "/api/preview", command).status, 200);
+  s = body_of(get(api, "/api/state"));
+  EXPECT_TRUE(s["preview"]);
+  EXPECT_EQ(s["preview_command"], command);
+  ASSERT_EQ(post(api, "/api/discard").status, 200);
+  EXPECT_FALSE(body_of(get(api, "/api/state")).contains("preview_command"));
   r = post(api, "/api/export", {{"path", "out.vtu"}});
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out.vtu"));
