@@ -104,21 +104,28 @@ std::string boundary_buffer(const Model& model) {
     surface.push_back(f < fs.size() && fs[f].valid() ? fs[f].index() : kNone);
     face_tet.push_back(mesh.boundary_face_tet(face).index());
   }
-  std::vector<std::uint32_t> segments;
-  for (const auto& curve : model.geometry.curves) {
+  std::vector<std::uint32_t> segments, segment_curve;
+  for (std::size_t c = 0; c < model.geometry.curves.size(); ++c) {
+    const auto& curve = model.geometry.curves[c];
     if (curve.kind != CurveKind::sharp) continue;
     for (const auto& s : curve.segments) {
       if (compact[s[0].index()] == kNone || compact[s[1].index()] == kNone) continue;
       segments.push_back(compact[s[0].index()]);
       segments.push_back(compact[s[1].index()]);
+      segment_curve.push_back(static_cast<std::uint32_t>(c));
     }
   }
+  // The CAD vertices, in id order: a violation names them, the UI marks and labels them.
+  std::vector<float> vertex_positions;
+  for (const auto& v : model.geometry.vertices) push3(vertex_positions, v.position);
   BufferWriter w;
   w.add("positions", positions);
   w.add("triangles", triangles);
   w.add("surface", surface);
   w.add("face_tet", face_tet);
   w.add("segments", segments);
+  w.add("segment_curve", segment_curve);
+  w.add("geom_vertices", vertex_positions);
   const auto bb = mesh.bounding_box();
   w.meta() = {{"vertices", positions.size() / 3},
               {"triangles", nf},
@@ -355,6 +362,38 @@ std::string hex_buffer(const HexMesh& hex, const std::vector<double>& sj, const 
   w.meta() = summary;
   w.meta()["hexes"] = hex.hexes.size();
   w.meta()["histogram"] = jacobian_histogram(sj);
+  return w.finish();
+}
+
+std::string hex_section_buffer(const HexMesh& hex, const Vec3& origin, const Vec3& normal_in) {
+  const Vec3 n = normalized(normal_in);
+  // VTK hexahedron faces, outward for a positively oriented hex.
+  constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  std::vector<std::uint32_t> compact(hex.points.size(), kNone), quads, quad_hex;
+  std::vector<float> positions;
+  std::size_t cut = 0;
+  for (std::size_t h = 0; h < hex.hexes.size(); ++h) {
+    bool below = false, above = false;
+    for (std::uint32_t node : hex.hexes[h]) (dot(hex.points[node] - origin, n) < 0 ? below : above) = true;
+    if (!below || !above) continue;
+    ++cut;
+    for (const auto& f : kFaces) {
+      for (int k : f) {
+        const std::uint32_t node = hex.hexes[h][k];
+        if (compact[node] == kNone) {
+          compact[node] = static_cast<std::uint32_t>(positions.size() / 3);
+          push3(positions, hex.points[node]);
+        }
+        quads.push_back(compact[node]);
+      }
+      quad_hex.push_back(static_cast<std::uint32_t>(h));
+    }
+  }
+  BufferWriter w;
+  w.add("positions", positions);
+  w.add("quads", quads);
+  w.add("quad_hex", quad_hex);
+  w.meta() = {{"hexes", cut}};
   return w.finish();
 }
 

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "dualblock/assist/trace_command.h"
 #include "dualblock/hex/block_angles.h"
 #include "dualblock/hex/hex_volume.h"
 #include "dualblock/io/atomic_write.h"
@@ -19,6 +20,38 @@
 namespace dualblock {
 
 Session::Session(SessionOptions options) : options_(std::move(options)) {}
+
+namespace {
+
+bool same_sheets(const std::vector<SessionSheet>& a, const std::vector<SessionSheet>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].id != b[i].id || a[i].sheet != b[i].sheet) return false;
+  return true;
+}
+
+// Stages are immutable and shared: the same pointers are the same state.
+bool same_state(const SessionState& a, const SessionState& b) {
+  return a.model == b.model && a.frames == b.frames && same_sheets(a.sheets, b.sheets) &&
+         a.next_sheet_id == b.next_sheet_id && a.scans == b.scans && a.check == b.check && a.blocks == b.blocks &&
+         a.hex == b.hex && a.auto_run == b.auto_run;
+}
+
+// What undoing the command that led to `after` does, in the words of the UI's Undo button.
+std::string step_label(const std::string& cmd, const nlohmann::json& command, const SessionState& after) {
+  if (cmd == "sheet" || cmd == "boundary_sheet" || cmd == "plane_sheet") {
+    const char* kind = cmd == "sheet" ? "sheet" : cmd == "boundary_sheet" ? "boundary sheet" : "plane sheet";
+    return after.sheets.empty() ? kind : fmt::format("{} #{}", kind, after.sheets.back().id);
+  }
+  if (cmd == "remove_sheet") return fmt::format("remove sheet #{}", command.at("id").get<std::uint64_t>());
+  if (cmd == "load") return "load " + std::filesystem::path(command.at("path").get<std::string>()).filename().string();
+  if (cmd == "frame") return "frame field";
+  if (cmd == "hex") return "hex mesh";
+  if (cmd == "auto") return "auto blocking";
+  return cmd;  // check, blocks
+}
+
+}  // namespace
 
 Status Session::execute(const nlohmann::json& command, const std::filesystem::path& base_dir) {
   if (auto ok = validate_command(command); !ok) return ok;
@@ -33,12 +66,13 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
                              : fmt::format("'{}': there is nothing to {}", cmd, cmd));
     if (auto ok = append_to_journal_file(command); !ok) return ok;
     const std::uint32_t next_sheet_id = state_.next_sheet_id;
-    to.push_back(std::move(state_));
-    state_ = std::move(from.back());
+    to.push_back({std::move(state_), from.back().step});
+    state_ = std::move(from.back().state);
     from.pop_back();
     // Sheet ids are never reused: a script holding one from before the undo must not reach another sheet.
     state_.next_sheet_id = std::max(state_.next_sheet_id, next_sheet_id);
     journal_.push_back(command);
+    changed_ = true;
     return Ok{};
   }
   // Commands work on the live state; on failure the snapshot is put back, so nothing changes.
@@ -55,8 +89,10 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
     state_ = std::move(before);
     return ok;
   }
-  if (cmd != "export" && cmd != "scan") {
-    undo_.push_back(std::move(before));
+  changed_ = !same_state(before, state_);
+  // Nothing changed (a check of the same sheets): no step to undo, and what could be redone stays.
+  if (cmd != "export" && cmd != "scan" && cmd != "suggest" && changed_) {
+    undo_.push_back({std::move(before), {step_label(cmd, command, state_), command}});
     redo_.clear();
     if (undo_.size() > std::max<std::size_t>(options_.undo_depth, 1)) {
       undo_.erase(undo_.begin());
@@ -65,6 +101,18 @@ Status Session::execute(const nlohmann::json& command, const std::filesystem::pa
   }
   journal_.push_back(command);
   return Ok{};
+}
+
+std::vector<HistoryStep> Session::undo_history() const {
+  std::vector<HistoryStep> steps;
+  for (const Snapshot& s : undo_) steps.push_back(s.step);
+  return steps;
+}
+
+std::vector<HistoryStep> Session::redo_history() const {
+  std::vector<HistoryStep> steps;
+  for (auto it = redo_.rbegin(); it != redo_.rend(); ++it) steps.push_back(it->step);
+  return steps;
 }
 
 Status Session::dispatch(const std::string& cmd, const nlohmann::json& command, const std::filesystem::path& base_dir) {
@@ -77,6 +125,8 @@ Status Session::dispatch(const std::string& cmd, const nlohmann::json& command, 
   if (cmd == "blocks") return run_blocks();
   if (cmd == "hex") return run_hex(command);
   if (cmd == "export") return run_export(command, base_dir);
+  if (cmd == "suggest") return run_suggest(command);
+  if (cmd == "auto") return run_auto(command);
   return internal_error("command '" + cmd + "' is validated but not implemented");
 }
 
@@ -97,12 +147,23 @@ Status Session::load(const nlohmann::json& command, const std::filesystem::path&
     options.size = command.at("size").get<double>();
     options.target_tets.reset();
   }
+  if (options_.load_tets) {
+    options.target_tets = *options_.load_tets;
+    options.size.reset();
+  } else if (options_.load_tets_scale) {
+    const double scale = *options_.load_tets_scale;
+    // Tets go as size^-3, so a size scales by scale^(-1/3).
+    if (options.size) *options.size /= std::cbrt(scale);
+    else options.target_tets = static_cast<std::size_t>(std::llround(
+             scale * static_cast<double>(options.target_tets.value_or(options.default_target_tets))));
+  }
   if (command.contains("trust_geo")) {
     options.trust_geo = command.at("trust_geo").get<bool>();
     if (options.trust_geo && !options_.commands_may_trust_geo && !options_.load.trust_geo)
       return input_error("'load': 'trust_geo' is refused: pass --trust-geo to let the models a journal names run commands");
   }
   if (command.contains("heal")) options.heal = command.at("heal").get<bool>();
+  if (command.contains("thin_walls")) options.refine_thin_walls = command.at("thin_walls").get<bool>();
   if (command.contains("angles")) options.features.exact_angles = command.at("angles").get<std::string>() != "mesh";
   if (command.contains("optimise")) {
     const std::string o = command.at("optimise").get<std::string>();
@@ -123,6 +184,8 @@ Status Session::load(const nlohmann::json& command, const std::filesystem::path&
   state_.check.reset();
   state_.blocks.reset();
   state_.hex.reset();
+  state_.suggest.reset();
+  state_.auto_run.reset();
   return Ok{};
 }
 
@@ -156,6 +219,8 @@ Status Session::frame(const nlohmann::json& command) {
   stage->singularities = detect_singularities(state_.model->mesh, stage->field);
   state_.frames = stage;
   state_.scans.clear();
+  state_.suggest.reset();
+  state_.auto_run.reset();
   if (auto ok = retrace_sheets(*stage); !ok) return ok;
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   state_.check.reset();
@@ -167,15 +232,6 @@ Status Session::frame(const nlohmann::json& command) {
 namespace {
 Vec3 vec3_of(const nlohmann::json& v) { return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()}; }
 std::string point_text(const Vec3& p) { return fmt::format("({:.6g}, {:.6g}, {:.6g})", p[0], p[1], p[2]); }
-// Within the part's bounding box grown by its diagonal: farther points are no pick of the part (and
-// squared distances to them overflow).
-bool near_the_part(const TetMesh& mesh, const Vec3& p) {
-  const auto b = mesh.bounding_box();
-  const double diagonal = std::hypot(b[3] - b[0], b[4] - b[1], b[5] - b[2]);
-  for (int k = 0; k < 3; ++k)
-    if (!(p[k] >= b[k] - diagonal && p[k] <= b[k + 3] + diagonal)) return false;
-  return true;
-}
 }  // namespace
 
 // The sheets belong to the picks, not to the field: a new field traces each again from its command,
@@ -231,46 +287,14 @@ const BoundaryProjector& Session::projector() {
 
 Expected<DualSheet> Session::trace(const nlohmann::json& command) {
   const std::string cmd = command.at("cmd").get<std::string>();
-  const bool boundary = cmd == "boundary_sheet";
-  const char* name = cmd.c_str();
-  if (!state_.model) return input_error(fmt::format("'{}': no model is loaded (run 'load' first)", name));
-  if (!state_.frames) return input_error(fmt::format("'{}': no frame field (run 'frame' first)", name));
-  const Vec3 at = vec3_of(command.at("at"));
-  if (!near_the_part(state_.model->mesh, at))
-    return input_error(fmt::format("'{}': the point {} is outside the part", name, point_text(at)));
-  Expected<DualSheet> sheet = input_error("");
-  if (boundary) {
-    const BoundaryProjectionResult nearest = projector().project_on_boundary(at);
-    if (!nearest.face.valid()) return input_error("'boundary_sheet': the model has no boundary faces");
-    BoundarySheetChoice choice;
-    if (command.contains("surfaces"))
-      for (const auto& s : command.at("surfaces")) choice.surfaces.push_back(SurfaceId(s.get<std::uint32_t>()));
-    if (command.contains("offset")) choice.offset = command.at("offset").get<double>();
-    if (command.contains("follow_smooth")) choice.follow_smooth = command.at("follow_smooth").get<bool>();
-    sheet = trace_boundary_sheet(state_.model->mesh, state_.model->geometry, state_.frames->field,
-                                 state_.frames->singularities, nearest.face, options_.sheet, choice);
-  } else if (cmd == "plane_sheet") {
-    const Vec3 normal = vec3_of(command.at("normal"));
-    if (!(norm(normal) > 0)) return input_error("'plane_sheet': 'normal' must not be the zero vector");
-    if (!locator().inside(at))
-      return input_error(fmt::format("'plane_sheet': the point {} is outside the part", point_text(at)));
-    sheet = trace_plane_sheet(state_.model->mesh, state_.frames->field, state_.frames->singularities, locator(), at,
-                              normal, options_.sheet);
-  } else {
-    const Vec3 dir = vec3_of(command.at("dir"));
-    if (!(norm(dir) > 0)) return input_error("'sheet': 'dir' must not be the zero vector");
-    if (!locator().inside(at))
-      return input_error(fmt::format("'sheet': the point {} is outside the part", point_text(at)));
-    // Through the picked point itself (not its tet's centre): the journal's points are the sheet's.
-    if (command.contains("snap"))
-      sheet = trace_sheet_snapped(state_.model->mesh, state_.frames->field, state_.frames->singularities, locator(), at,
-                                  dir, command.at("snap").get<double>(), options_.sheet);
-    else
-      sheet = trace_sheet(state_.model->mesh, state_.frames->field, state_.frames->singularities, locator(), at, dir,
-                          options_.sheet);
-  }
-  if (!sheet) return Error{sheet.error().kind, fmt::format("'{}' at {}: {}", name, point_text(at), sheet.error().message)};
-  return sheet;
+  if (!state_.model) return input_error(fmt::format("'{}': no model is loaded (run 'load' first)", cmd));
+  if (!state_.frames) return input_error(fmt::format("'{}': no frame field (run 'frame' first)", cmd));
+  return trace_sheet_command(command, tracer());
+}
+
+SheetTracer Session::tracer() {
+  return SheetTracer{state_.model->mesh, state_.model->geometry, state_.frames->field, state_.frames->singularities,
+                     locator(), projector(), options_.sheet};
 }
 
 Expected<std::shared_ptr<const DualSheet>> Session::preview_sheet(const nlohmann::json& command) {
@@ -358,13 +382,18 @@ std::vector<SheetRef> Session::sheet_refs() const {
 Status Session::run_check(const nlohmann::json& command) {
   if (!state_.model) return input_error("'check': no model is loaded (run 'load' first)");
   if (!state_.frames) return input_error("'check': no frame field (run 'frame' first)");
+  const bool relax = command.value("relax_3_5", false);
+  // The check of these sheets with this option is there (any change of sheets, field or model drops
+  // it): keep it, and the blocks and hex mesh built on it.
+  if (state_.check && state_.check->relax_3_5 == relax) return Ok{};
   options_.callbacks.report_progress("check", -1);
   const auto start = std::chrono::steady_clock::now();
   auto stage = std::make_shared<CheckStage>();
   const auto refs = sheet_refs();
   stage->dual = build_dual_structure(state_.model->mesh, state_.model->geometry, state_.frames->singularities, refs);
   ValidityOptions options;
-  options.relax_3_5_lines = command.value("relax_3_5", false);
+  options.relax_3_5_lines = relax;
+  stage->relax_3_5 = relax;
   stage->validity = check_validity(state_.model->mesh, state_.model->geometry, state_.frames->singularities, refs, stage->dual, options);
   stage->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   state_.check = std::move(stage);
@@ -377,6 +406,7 @@ Status Session::run_check(const nlohmann::json& command) {
 Status Session::run_blocks() {
   if (!state_.model) return input_error("'blocks': no model is loaded (run 'load' first)");
   if (!state_.frames) return input_error("'blocks': no frame field (run 'frame' first)");
+  if (state_.blocks) return Ok{};  // the blocks of this check are there
   if (!state_.check) {
     if (auto ok = run_check(nlohmann::json::object()); !ok) return ok;
   }
@@ -423,6 +453,10 @@ Status Session::run_hex(const nlohmann::json& command) {
   if (command.contains("cells")) options.cells = command.at("cells").get<std::uint32_t>();
   options.smooth = command.value("smooth", true);
   options.optimise = command.value("optimise", true);
+  // The hex mesh of these blocks with these options is there.
+  if (state_.hex && state_.hex->options.size == options.size && state_.hex->options.cells == options.cells &&
+      state_.hex->options.smooth == options.smooth && state_.hex->options.optimise == options.optimise)
+    return Ok{};
   HexMeshPasses passes;
   const auto start = std::chrono::steady_clock::now();
   auto mesh = generate_hex_mesh(state_.model->mesh, state_.model->geometry, projector(), state_.blocks->blocks, options,
@@ -507,6 +541,12 @@ nlohmann::json Session::report() const {
     r["hex"] = hex_report(*state_.hex);
     r["timings_s"]["hex"] = state_.hex->seconds;
   }
+  if (state_.suggest && state_.suggest->frames == state_.frames.get()) {
+    std::vector<std::uint32_t> ids;
+    for (const auto& s : state_.sheets) ids.push_back(s.id);
+    if (ids == state_.suggest->sheet_ids) r["suggestions"] = suggestions_report(*state_.suggest);
+  }
+  if (state_.auto_run) r["auto"] = auto_report(*state_.auto_run);
   return r;
 }
 

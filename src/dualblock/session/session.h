@@ -7,6 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dualblock/assist/auto_search.h"
+#include "dualblock/assist/suggest_sheets.h"
+#include "dualblock/assist/trace_command.h"
 #include "dualblock/core/error.h"
 #include "dualblock/core/log.h"
 #include "dualblock/frame/generate_frame_field.h"
@@ -63,6 +66,7 @@ struct ScanStage {
 struct CheckStage {
   DualStructure dual;
   ValidityReport validity;
+  bool relax_3_5 = false;  // the command's option: a check asked again with the same one changes nothing
   double seconds = 0;
 };
 
@@ -86,6 +90,24 @@ struct HexStage {
   double seconds = 0;
 };
 
+// A `suggest` on the current sheets: a report, not a state (shown while the sheets and field are these).
+struct SuggestStage {
+  nlohmann::json command;
+  SuggestResult result;
+  std::vector<std::uint32_t> sheet_ids;  // the sheets it was made for
+  const FrameStage* frames = nullptr;    // on this field
+};
+
+// What an `auto` did: the search, the verdict of the state it left and the commands that give it.
+struct AutoStage {
+  nlohmann::json command;
+  AutoResult search;
+  std::string status;                   // "blocked" or "partial"
+  std::vector<nlohmann::json> commands;  // the sheets' commands, then check, blocks and hex as run
+  double time_limit_s = 0;
+  double seconds = 0;
+};
+
 struct SessionOptions {
   LoadOptions load;     // defaults for "load" (a command's own fields win)
   FrameFieldOptions frame;  // defaults for "frame"
@@ -100,6 +122,11 @@ struct SessionOptions {
   // Whether a command's own "trust_geo": true is honoured. A journal is a file like a .geo: the CLI
   // and the server honour it only under --trust-geo; a program calling the library decides itself.
   bool commands_may_trust_geo = true;
+  // Replaying a journal at another resolution (`dualblock run --tets/--tets-scale`): every "load"
+  // meshes with `load_tets` tets, or its own count (or the count its size gives) times
+  // `load_tets_scale`. The commands recorded stay the journal's.
+  std::optional<std::size_t> load_tets;
+  std::optional<double> load_tets_scale;
 };
 
 // Everything a command can change. Stages are shared and immutable, so a snapshot (for undo) is
@@ -113,6 +140,15 @@ struct SessionState {
   std::shared_ptr<const CheckStage> check;   // downstream of sheets
   std::shared_ptr<const BlockStage> blocks;  // downstream of check
   std::shared_ptr<const HexStage> hex;       // downstream of blocks
+  std::shared_ptr<const SuggestStage> suggest;  // reported while its sheets are the current ones
+  std::shared_ptr<const AutoStage> auto_run;    // the last `auto` (dropped by load and frame)
+};
+
+// One step of the undo history: what undoing (or redoing) it does, in words ("sheet #5", "check")
+// and as the command that made it.
+struct HistoryStep {
+  std::string label;
+  nlohmann::json command;
 };
 
 class Session {
@@ -121,8 +157,12 @@ class Session {
 
   // Runs one command; relative paths resolve against base_dir. A failed command changes nothing and
   // is not journaled. "undo" and "redo" step through the states before and after each accepted
-  // state-changing command (every command but "export" and "scan", which only report).
+  // state-changing command (every command but "export" and "scan", which only report). A command
+  // whose inputs did not change (a second "check", "blocks" or the same "hex") keeps its results
+  // and those after it, and is no undo step: it is journaled, and changed() says false.
   Status execute(const nlohmann::json& command, const std::filesystem::path& base_dir);
+  // Whether the last accepted command changed the state (undo and redo do).
+  bool changed() const { return changed_; }
 
   // Traces the sheet of a "sheet" or "boundary_sheet" command without accepting it. Executing the
   // same command next, on the same frame field, accepts this sheet without tracing it again.
@@ -133,6 +173,10 @@ class Session {
 
   bool can_undo() const { return !undo_.empty(); }
   bool can_redo() const { return !redo_.empty(); }
+  // What undo would undo, oldest first (the last one is undone first), and what redo would redo,
+  // next first. O(depth) copies.
+  std::vector<HistoryStep> undo_history() const;
+  std::vector<HistoryStep> redo_history() const;
   // The accepted commands, in order (undo and redo included): replayed, they give this state.
   const std::vector<nlohmann::json>& journal() const { return journal_; }
 
@@ -156,10 +200,16 @@ class Session {
   Status run_check(const nlohmann::json& command);
   Status run_blocks();
   Status run_hex(const nlohmann::json& command);
+  Status run_suggest(const nlohmann::json& command);
+  Status run_auto(const nlohmann::json& command);
+  AutoVerdict verify_sheets(const std::vector<AssistSheet>& sheets);  // blocks + hex cells 3, state restored
+  Status finish_auto(AutoStage& stage);  // check, blocks, hex of the chosen sheets; the status
+  std::vector<AssistSheet> assist_sheets() const;
   Status run_export(const nlohmann::json& command, const std::filesystem::path& base_dir) const;
   Status dispatch(const std::string& cmd, const nlohmann::json& command, const std::filesystem::path& base_dir);
   Status append_to_journal_file(const nlohmann::json& command);
   Expected<DualSheet> trace(const nlohmann::json& command);
+  SheetTracer tracer();  // needs a model and a frame field
   std::vector<SheetRef> sheet_refs() const;
   // Lazily built per model; they keep references into *model_.
   const TetLocator& locator();
@@ -167,7 +217,13 @@ class Session {
 
   SessionOptions options_;
   SessionState state_;
-  std::vector<SessionState> undo_, redo_;
+  // A state with the step that leaves it (undo_) or leads back to it (redo_).
+  struct Snapshot {
+    SessionState state;
+    HistoryStep step;
+  };
+  std::vector<Snapshot> undo_, redo_;
+  bool changed_ = false;
   bool dropped_undo_ = false;  // undo_depth reached at least once
   std::vector<nlohmann::json> journal_;
   struct Preview {
