@@ -31,6 +31,8 @@ using namespace dualblock;
 namespace {
 
 constexpr int kExitOk = 0, kExitUsage = 2, kExitInput = 3, kExitInternal = 4;
+// `auto` that ends partial (not blocked): the report is written and printed, but a script must see it.
+constexpr int kExitNotBlocked = 1;
 
 int exit_code_for(const Error& error) {
   switch (error.kind) {
@@ -399,15 +401,17 @@ int run_auto_command(const std::string& part, std::optional<std::size_t> tets, s
     const fs::path dir = fs::absolute(out_dir);
     const fs::path rel = fs::relative(fs::absolute(part), dir, ec);
     load["path"] = (ec || rel.empty() ? fs::absolute(part) : rel).generic_string();
-    std::string text = fmt::format("# dualblock auto {}: {} ({} sheets, {:.1f} s)\n", part, a["status"].get<std::string>(),
-                                   a["sheets"].get<std::size_t>(), a["seconds"].get<double>());
+    std::string text = fmt::format("# dualblock auto {}: {} ({} sheets, {:.1f} s{})\n", part, a["status"].get<std::string>(),
+                                   a["sheets"].get<std::size_t>(), a["seconds"].get<double>(),
+                                   a.value("timed_out", false) ? ", stopped at its time limit" : "");
     text += load.dump() + "\n" + frame.dump() + "\n";
     for (const auto& c : a["commands"]) text += c.dump() + "\n";
     if (auto ok = write_file_atomically(dir / "auto.jsonl", text); !ok) return report_error(ok.error());
   }
+  const int rc = a["status"] == "blocked" ? kExitOk : kExitNotBlocked;
   if (common.json) {
     std::cout << report.dump(2) << "\n";
-    return kExitOk;
+    return rc;
   }
   std::cout << fmt::format("auto: {} with {} sheets in {:.1f} s ({} tried, {} accepted, {} backtracks)\n",
                            a["status"].get<std::string>(), a["sheets"].get<std::size_t>(), a["seconds"].get<double>(),
@@ -422,8 +426,11 @@ int run_auto_command(const std::string& part, std::optional<std::size_t> tets, s
     std::cout << fmt::format("  hex: {} cells, {} inverted, min scaled Jacobian {:.3f}, covering: {}\n",
                              report["hex"]["cells"].get<std::size_t>(), report["hex"]["inverted"].get<std::size_t>(),
                              report["hex"]["min_scaled_jacobian"].get<double>(), report["hex"]["covering"].get<bool>());
+  if (report.contains("blocks") && !report["blocks"]["angle_problems"].empty())
+    std::cout << fmt::format("  {} block corners at 180 degrees or more (blocks.angle_problems): not blocked\n",
+                             report["blocks"]["angle_problems"].size());
   if (!out_dir.empty()) std::cout << "  journal: " << (fs::path(out_dir) / "auto.jsonl").string() << "\n";
-  return kExitOk;
+  return rc;
 }
 
 int run_demo(const std::string& out_dir, const CommonOptions& common) {

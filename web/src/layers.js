@@ -309,7 +309,14 @@ export async function loadHex() {
   hexBin = null;
   const r = state.report.hex ?? hexData.meta;
   const f = (x) => (x === undefined ? '?' : Number(x).toFixed(3));
-  $('hex-info').textContent = `${r.cells ?? hexData.meta.hexes} hexes, ${r.nodes ?? '?'} nodes; scaled Jacobian min ${f(r.min_scaled_jacobian ?? hexData.meta.histogram.min)}, mean ${f(r.mean_scaled_jacobian ?? hexData.meta.histogram.mean)}, inverted ${r.inverted ?? hexData.meta.histogram.inverted}`;
+  // Coverage is part of the verdict: a mesh with perfect hexes that leaves part of the part out is
+  // not a result (the report's hex.covering and hex.problems).
+  const inverted = r.inverted ?? hexData.meta.histogram.inverted;
+  const covering = r.covering !== false;
+  const ratio = r.volume_ratio === undefined ? '' : `; covers ${(100 * r.volume_ratio).toFixed(1)}% of the part`;
+  $('hex-info').className = 'info' + (covering && !inverted ? '' : ' bad');
+  $('hex-info').textContent = `${r.cells ?? hexData.meta.hexes} hexes, ${r.nodes ?? '?'} nodes; scaled Jacobian min ${f(r.min_scaled_jacobian ?? hexData.meta.histogram.min)}, mean ${f(r.mean_scaled_jacobian ?? hexData.meta.histogram.mean)}, inverted ${inverted}${ratio}` +
+    ((r.problems ?? []).length ? `\nnot a valid mesh of the part: ${r.problems.join('; ')}` : '');
   drawHistogram(histogramBins(state.report.hex, hexData.meta));
   buildHex();
   if (clip.on) loadSection();

@@ -15,7 +15,7 @@ double AutoVerdict::badness() const {
   if (blocked()) return 0;
   if (!checked || !failure.empty()) return 1000;
   return 1 + static_cast<double>(problems) + (inverted ? 10 + 0.01 * static_cast<double>(inverted) : 0) + (covering ? 0 : 5) +
-         (conforming ? 0 : 5);
+         (conforming ? 0 : 5) + 0.5 * static_cast<double>(flat_angles);
 }
 
 namespace {

@@ -16,10 +16,13 @@ struct AutoVerdict {
   bool checked = false;  // blocks (and hex) ran
   bool valid = false, conforming = false, covering = false;
   std::size_t inverted = 0, blocks = 0, problems = 0;  // problems: blocks' conformity problems
+  // Block corners at 180 degrees or more (blocks.angle_problems): no hex mesh of such a block stays
+  // valid as it is refined, so a structure with one is not blocked whatever its hexes at 3 cells.
+  std::size_t flat_angles = 0;
   double min_scaled_jacobian = 0;
   std::string failure;  // why blocks or hex failed, when they did
   std::shared_ptr<const BlockStructure> structure;  // when blocks ran: their problems give suggestions
-  bool blocked() const { return checked && valid && conforming && covering && inverted == 0; }
+  bool blocked() const { return checked && valid && conforming && covering && inverted == 0 && flat_angles == 0; }
   // 0 when blocked; otherwise larger the further from it (problems, inverted hexes, coverage, failure).
   double badness() const;
 };

@@ -59,6 +59,7 @@ AutoVerdict Session::verify_sheets(const std::vector<AssistSheet>& sheets) {
   v.conforming = blocks.at("conforming").get<bool>();
   v.blocks = blocks.at("count").get<std::size_t>();
   v.problems = blocks.at("problems").size();
+  v.flat_angles = state_.blocks->angle_problems.size();
   if (!v.conforming) return v;
   if (auto ok = run_hex({{"cells", 3}}); !ok) {
     v.failure = ok.error().message;
@@ -125,7 +126,10 @@ Status Session::finish_auto(AutoStage& stage) {
   stage.commands.push_back({{"cmd", "check"}});
   if (!state_.check->validity.valid || !run_blocks()) return Ok{};
   stage.commands.push_back({{"cmd", "blocks"}});
-  if (!blocks_report(state_.blocks->blocks).at("conforming").get<bool>()) return Ok{};
+  const nlohmann::json blocks = blocks_report(state_.blocks->blocks);
+  if (!blocks.at("conforming").get<bool>()) return Ok{};
+  // A block corner at 180 degrees or more: its hexes degrade without bound as they are refined.
+  const bool flat = !state_.blocks->angle_problems.empty();
   auto clean = [&] {
     const nlohmann::json hex = hex_report(*state_.hex);
     return hex.at("inverted").get<std::size_t>() == 0 && hex.at("covering").get<bool>();
@@ -138,7 +142,7 @@ Status Session::finish_auto(AutoStage& stage) {
     }
     if (clean()) {
       stage.commands.push_back(hex);
-      stage.status = "blocked";
+      if (!flat) stage.status = "blocked";
       return Ok{};
     }
   }

@@ -96,3 +96,16 @@ TEST(Auto, RefusesATimeLimitOverAnHour) {
 }
 
 }  // namespace
+
+namespace {
+
+// A search cut off before it can trace, check and mesh three sheets (1 ms) ends partial: the report
+// says so and the exit code is 1.
+TEST(Auto, PartialExitsOne) {
+  dualblock::testing::TempDir dir;
+  const CliRun a = cli(std::string("auto ") + DUALBLOCK_TEST_DATA_DIR "/models/cube.geo --tets 2000 --time-limit 0.001 --json");
+  ASSERT_EQ(a.code, 1) << a.out;
+  EXPECT_EQ(json::parse(a.out)["auto"]["status"], "partial");
+}
+
+}  // namespace
