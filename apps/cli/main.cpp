@@ -360,9 +360,20 @@ int run_journal_command(const std::string& journal, const std::string& out_dir, 
 int run_suggest_command(const std::string& journal, const CommonOptions& common) {
   Session session(session_options(common));
   const JournalRunResult result = run_journal(session, journal);
-  if (!result.status) return report_error(result.status.error());
+  // As `run --json`: a script gets the report of what ran, with the error in it.
+  const auto fail = [&](const Error& error, const nlohmann::json& line, const nlohmann::json& command) {
+    if (common.json) {
+      nlohmann::json report = session.report();
+      report["error"] = {{"line", line}, {"command", command}, {"message", error.message}};
+      std::cout << report.dump(2) << "\n";
+    }
+    return report_error(error);
+  };
+  if (!result.status)
+    return fail(result.status.error(), result.failed_line > 0 ? nlohmann::json(result.failed_line) : nlohmann::json(),
+                result.failed_command);
   const fs::path base = fs::path(journal).parent_path().empty() ? fs::path(".") : fs::path(journal).parent_path();
-  if (auto ok = session.execute({{"cmd", "suggest"}}, base); !ok) return report_error(ok.error());
+  if (auto ok = session.execute({{"cmd", "suggest"}}, base); !ok) return fail(ok.error(), nullptr, {{"cmd", "suggest"}});
   const nlohmann::json report = session.report();
   if (common.json) {
     std::cout << report.dump(2) << "\n";

@@ -146,6 +146,18 @@ CliRun run_cli_stdout(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
 }
 
+// `suggest --json` on a journal that fails prints the report with the error, as `run --json` does.
+TEST(Cli, SuggestJsonReportsTheFailingLine) {
+  dualblock::testing::TempDir dir;
+  const auto journal = dir.write("j.jsonl", "{\"cmd\":\"load\",\"path\":\"nope.step\"}\n");
+  const CliRun run = run_cli_stdout("suggest " + journal.string() + " --json");
+  EXPECT_EQ(run.code, 3);
+  const nlohmann::json report = nlohmann::json::parse(run.output);
+  EXPECT_EQ(report.at("error").at("line"), 1);
+  EXPECT_EQ(report.at("error").at("command").at("cmd"), "load");
+  EXPECT_TRUE(contains(report.at("error").at("message").get<std::string>(), "nope.step: no such file"));
+}
+
 // `run --tets N` / `--tets-scale F` replay a journal on another mesh of its model.
 TEST(Cli, RunMeshesAtTheTetsAskedInsteadOfTheJournals) {
   dualblock::testing::TempDir dir;
