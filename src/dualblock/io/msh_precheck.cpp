@@ -186,7 +186,12 @@ class Checker {
       ended_ = false;
     } else if (name.rfind("$End", 0) != 0) {
       const std::string end = "$End" + std::string(name.substr(1));
-      const std::size_t e = s_.find(end, pos_);
+      // The marker as a whole word: "$Elemen" must not end at "$EndElements" (which skipped the real
+      // section unchecked while gmsh read it and crashed).
+      std::size_t e = s_.find(end, pos_);
+      while (e != std::string_view::npos && e + end.size() < s_.size() &&
+             !std::isspace(static_cast<unsigned char>(s_[e + end.size()])))
+        e = s_.find(end, e + 1);
       if (e == std::string_view::npos) refuse(fmt::format("{} has no {}", shown(name.substr(0, 40)), end));
       pos_ = e + end.size();
     }

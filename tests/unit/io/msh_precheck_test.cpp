@@ -126,6 +126,15 @@ TEST(MshPrecheck, ALayoutThatDoesNotMatchItsVersionIsRefused) {
   EXPECT_EQ(model.error().message, file.string() + ":13: $Nodes block 2: node tag 1 is outside [0, 0]");
 }
 
+// A section named "$Elemen" before the real $Elements (found by the msh_loader fuzz target; gmsh 4.8
+// crashes in MElementFactory on it): its end marker is not "$EndElements", so the file is refused.
+TEST(MshPrecheck, ASectionEndsOnlyAtItsOwnWholeMarker) {
+  const fs::path file = fs::path(DUALBLOCK_TEST_DATA_DIR) / "corrupt" / "v2_section_name_prefix_of_elements.msh";
+  const auto model = load_model(file);
+  ASSERT_FALSE(model.ok());
+  EXPECT_EQ(model.error().message, file.string() + ":27: $Elemen has no $EndElemen");
+}
+
 // The same labelled 4.0: gmsh 4.8 crashes on it, or reads it and corrupts its heap (a crash later).
 TEST(MshPrecheck, TheSameLabelled40IsRefusedToo) {
   const fs::path file = fs::path(DUALBLOCK_TEST_DATA_DIR) / "corrupt" / "v2_layout_as_40.msh";
