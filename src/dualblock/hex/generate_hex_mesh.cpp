@@ -1,6 +1,7 @@
 #include "dualblock/hex/generate_hex_mesh.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -11,6 +12,8 @@
 
 #include "dualblock/hex/block_angles.h"
 #include "dualblock/hex/edge_counts.h"
+#include "dualblock/hex/hex_quality.h"
+#include "dualblock/hex/refine_hex_mesh.h"
 #include "dualblock/hex/smooth_hex_mesh.h"
 
 namespace dualblock {
@@ -144,15 +147,119 @@ std::vector<Vec3> arc_length_samples(const std::vector<Vec3>& line, std::uint32_
   return out;
 }
 
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 std::uint32_t pow2_at_least(std::uint32_t n) {
   std::uint32_t p = 1;
   while (p < n && p < (1u << 20)) p <<= 1;
   return p;
 }
 
+// Fewer inverted hexes, or as many and a higher minimum scaled Jacobian.
+template <class A, class B>
+bool better(const A& a, const B& b) {
+  return a.inverted < b.inverted || (a.inverted == b.inverted && a.min_scaled_jacobian > b.min_scaled_jacobian);
+}
+
+// The multilevel start (HexMeshOptions::coarse_cells): the coarse level meshed and optimised, `out`
+// interpolated in it; kept when no worse than the TFI (`tfi`: its quality), else `out` is left as it
+// was. Returns the coarse hexes (0: no coarse level, or not kept).
+Expected<std::uint64_t> multilevel_start(const TetMesh& mesh, const GeometryModel& geometry, const BoundaryProjector& projector,
+                                         const BlockStructure& blocks, const HexMeshOptions& options,
+                                         const std::vector<std::uint32_t>& count, const HexQuality& tfi, HexMesh& out,
+                                         HexMeshPasses* passes) {
+  HexMeshOptions coarse_options;
+  coarse_options.smooth = false;
+  coarse_options.coarse_cells = options.coarse_halving ? options.coarse_cells : 0;
+  coarse_options.coarse_halving = options.coarse_halving;
+  coarse_options.coarse_target_quality = options.coarse_target_quality;
+  coarse_options.refine = options.refine;
+  coarse_options.optimisation = options.optimisation;
+  coarse_options.optimisation.target_quality = options.coarse_target_quality;
+  coarse_options.edge_counts = count;
+  bool coarser = false;
+  for (std::uint32_t& c : coarse_options.edge_counts) {
+    coarser = coarser || c > options.coarse_cells;
+    if (c > options.coarse_cells) c = options.coarse_halving ? std::max(options.coarse_cells, (c + 1) / 2) : options.coarse_cells;
+  }
+  if (!coarser) return std::uint64_t(0);
+  auto start = std::chrono::steady_clock::now();
+  HexMeshPasses coarse_passes;
+  auto coarse = generate_hex_mesh(mesh, geometry, projector, blocks, coarse_options, {}, &coarse_passes);
+  if (!coarse) return coarse.error();
+  if (passes) passes->coarse_seconds = seconds_since(start), passes->coarse_optimisation = coarse_passes.optimisation;
+  start = std::chrono::steady_clock::now();
+  std::vector<Vec3> tfi_points = out.points;
+  std::vector<Classification> tfi_on = out.point_on;  // refinement may pick another entity of a group
+  if (auto ok = refine_from_coarse(*coarse, projector, out, options.refine); !ok) return ok.error();
+  const HexQuality refined = measure_hex_quality(out, nullptr);
+  if (passes) {
+    passes->refine_seconds = seconds_since(start);
+    passes->refined_inverted = refined.inverted;
+    passes->refined_min_scaled_jacobian = refined.min_scaled_jacobian;
+    passes->refined_mean_scaled_jacobian = refined.mean_scaled_jacobian;
+  }
+  if (better(tfi, refined)) {
+    out.points.swap(tfi_points);
+    out.point_on.swap(tfi_on);
+    return std::uint64_t(0);
+  }
+  return std::uint64_t(coarse->hexes.size());
+}
+
+// Optimisation of `out` (after the multilevel start when asked), its report in `passes`. When the
+// multilevel start leaves inverted hexes, the TFI start is optimised too and the better result kept.
+Status optimise_stage(const TetMesh& mesh, const GeometryModel& geometry, const BoundaryProjector& projector,
+                      const BlockStructure& blocks, const HexMeshOptions& options, const std::vector<std::uint32_t>& count,
+                      const Callbacks& callbacks, HexMesh& out, HexMeshPasses* passes) {
+  callbacks.report_progress("hex: optimising", 0.8);
+  const HexQuality tfi = measure_hex_quality(out, nullptr);
+  const std::vector<Vec3> tfi_points = out.points;
+  const std::vector<Classification> tfi_on = out.point_on;
+  std::uint64_t coarse_hexes = 0;
+  if (options.coarse_cells > 0) {
+    auto started = multilevel_start(mesh, geometry, projector, blocks, options, count, tfi, out, passes);
+    if (!started) return started.error();
+    coarse_hexes = *started;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  auto report = optimise_hex_mesh(out, projector, options.optimisation, callbacks);
+  if (!report.ok()) return report.error();
+  if (coarse_hexes > 0 && report->inverted_after > 0) {
+    HexMesh from_tfi = out;
+    from_tfi.points = tfi_points, from_tfi.point_on = tfi_on;
+    auto second = optimise_hex_mesh(from_tfi, projector, options.optimisation, callbacks);
+    if (!second.ok()) return second.error();
+    const auto result = [](const HexOptimiseReport& r) {
+      HexQuality q;
+      q.inverted = r.inverted_after, q.min_scaled_jacobian = r.min_scaled_jacobian_after;
+      return q;
+    };
+    if (better(result(*second), result(*report)))
+      out.points.swap(from_tfi.points), out.point_on.swap(from_tfi.point_on), report = std::move(second), coarse_hexes = 0;
+  }
+  if (coarse_hexes > 0) report->passes.insert(report->passes.begin(), "multilevel");
+  report->inverted_before = tfi.inverted;
+  report->min_scaled_jacobian_before = tfi.min_scaled_jacobian;
+  report->mean_scaled_jacobian_before = tfi.mean_scaled_jacobian;
+  callbacks.message(LogLevel::info,
+                    fmt::format("hex optimisation: {}{} region nodes, {} untangling iterations, {} quality sweeps; inverted {} -> {}, "
+                                "min scaled Jacobian {:.4f} -> {:.4f}",
+                                coarse_hexes ? fmt::format("from a coarse level of {} hexes, ", coarse_hexes) : std::string(),
+                                report->region_nodes, report->untangle_iterations, report->quality_sweeps, report->inverted_before,
+                                report->inverted_after, report->min_scaled_jacobian_before, report->min_scaled_jacobian_after));
+  if (passes) {
+    passes->optimised = true, passes->optimisation = *report, passes->coarse_hexes = coarse_hexes;
+    passes->optimise_seconds = seconds_since(start);
+  }
+  return Ok{};
+}
+
 }  // namespace
 
-Expected<HexMesh> generate_hex_mesh(const TetMesh& /*mesh*/, const GeometryModel& geometry,
+Expected<HexMesh> generate_hex_mesh(const TetMesh& mesh, const GeometryModel& geometry,
                                     const BoundaryProjector& projector, const BlockStructure& blocks,
                                     const HexMeshOptions& options, const Callbacks& callbacks, HexMeshPasses* passes) {
   // --- Options and input checks (user data: errors, never asserts).
@@ -246,9 +353,14 @@ Expected<HexMesh> generate_hex_mesh(const TetMesh& /*mesh*/, const GeometryModel
     for (double l : lengths) sum += l;
     count_options.size = sum / static_cast<double>(num_edges) / 4.0;
   }
-  auto counts_or = compute_edge_counts(blocks, lengths, count_options);
-  if (!counts_or.ok()) return Error{counts_or.error().kind, "hex mesh: " + counts_or.error().message};
-  const std::vector<std::uint32_t>& count = counts_or->count;
+  std::vector<std::uint32_t> count = options.edge_counts;
+  if (count.empty()) {
+    auto counts_or = compute_edge_counts(blocks, lengths, count_options);
+    if (!counts_or.ok()) return Error{counts_or.error().kind, "hex mesh: " + counts_or.error().message};
+    count = std::move(counts_or->count);
+  } else if (count.size() != num_edges || std::find(count.begin(), count.end(), 0u) != count.end()) {
+    return internal_error(fmt::format("hex mesh: {} edge counts for {} block edges, or a count of 0", count.size(), num_edges));
+  }
 
   // --- Node budget (exact) before allocating anything large.
   std::vector<std::array<std::uint32_t, 3>> cells(blocks.blocks.size());
@@ -526,15 +638,8 @@ Expected<HexMesh> generate_hex_mesh(const TetMesh& /*mesh*/, const GeometryModel
   });
 
   if (options.optimise) {
-    callbacks.report_progress("hex: optimising", 0.8);
-    auto report = optimise_hex_mesh(out, projector, options.optimisation, callbacks);
-    if (!report.ok()) return report.error();
-    callbacks.message(LogLevel::info,
-                      fmt::format("hex optimisation: {} region nodes, {} untangling iterations, {} quality sweeps; inverted {} -> {}, "
-                                  "min scaled Jacobian {:.4f} -> {:.4f}",
-                                  report->region_nodes, report->untangle_iterations, report->quality_sweeps, report->inverted_before,
-                                  report->inverted_after, report->min_scaled_jacobian_before, report->min_scaled_jacobian_after));
-    if (passes) passes->optimised = true, passes->optimisation = *report;
+    auto ok = optimise_stage(mesh, geometry, projector, blocks, options, count, callbacks, out, passes);
+    if (!ok) return ok.error();
   }
   if (options.smooth && options.smoothing_passes > 0) {
     callbacks.report_progress("hex: smoothing", 0.9);

@@ -13,6 +13,7 @@
 #include "dualblock/geometry/projection.h"
 #include "dualblock/hex/hex_mesh.h"
 #include "dualblock/hex/optimise_hex_mesh.h"
+#include "dualblock/hex/refine_hex_mesh.h"
 #include "dualblock/hex/smooth_hex_mesh.h"
 #include "dualblock/mesh/tet_mesh.h"
 
@@ -29,6 +30,22 @@ struct HexMeshOptions {
   // Untangling and quality optimisation (optimise_hex_mesh), before the guarded smoothing.
   bool optimise = true;
   HexOptimiseOptions optimisation;
+  // Multilevel generation (with optimise): the blocks meshed first at `coarse_cells` per block edge
+  // (at most the target's count on each), that mesh optimised with `coarse_target_quality` as its
+  // target (1: every node), and the target's nodes interpolated in it (refine_from_coarse): the
+  // coarse optimised mesh is the block-level geometry. The target mesh starts from that unless it
+  // is worse than the TFI (more inverted hexes, or as many and a lower minimum), then is optimised
+  // where it needs it; should hexes stay inverted, the TFI start is optimised too and the better
+  // result kept. With `coarse_halving`, levels in between (each level's counts the next finer one's
+  // halved, rounded up, at least coarse_cells), each optimised then interpolated: measured worse
+  // on S7 (docs/mambo.md), so off. 0: no coarse level (TFI, then optimisation).
+  std::uint32_t coarse_cells = 4;
+  bool coarse_halving = false;
+  double coarse_target_quality = 0.5;
+  RefineOptions refine;
+  // Cell count per block edge (indexed as BlockStructure::edges; opposite edges of a face equal), as
+  // the coarse level uses; empty: from size or cells.
+  std::vector<std::uint32_t> edge_counts;
   std::uint64_t max_hexes = 200'000'000;  // refuse (an input error) larger meshes
 };
 
@@ -50,7 +67,17 @@ struct HexMeshPasses {
   // find_flat_block_angles: blocks that no optimisation can mesh validly (checked before meshing).
   std::vector<std::string> block_angle_problems;
   bool optimised = false;
+  // The optimisation's passes start with "multilevel" when the mesh started from the coarse level;
+  // its "before" figures are the TFI mesh's.
   HexOptimiseReport optimisation;
+  std::uint64_t coarse_hexes = 0;  // hexes of the coarse level (0: none, or its interpolation not kept)
+  // The coarse level's optimisation, and the interpolated mesh's quality (when a coarse level ran).
+  HexOptimiseReport coarse_optimisation;
+  std::uint32_t refined_inverted = 0;
+  double refined_min_scaled_jacobian = 0, refined_mean_scaled_jacobian = 0;
+  // Wall-clock seconds (benchmarks only): the coarse level (meshing and optimisation), the
+  // interpolation from it, the optimisation of the target mesh.
+  double coarse_seconds = 0, refine_seconds = 0, optimise_seconds = 0;
   bool smoothed = false;
   SmoothReport smoothing;
 };
