@@ -1,13 +1,15 @@
 // Hex meshing benchmark (issues 6 and 15): generation and optimisation time, and the quality before
 // and after the optimisation, as a table.
-// Usage: bench_hex [--hexes N] [--cells N] [--size S] [--coarse N] [--coarse-target Q] [--halving] [--smooth]
+// Usage: bench_hex [--hexes N] [--cells N] [--size S] [--coarse N] [--coarse-target Q] [--smooth]
+//                  [--rings N] [--target Q]
 //                  [--baseline] [JOURNAL...]
 // Default: the 8-block cube (tests/e2e/cube_6_sheets.jsonl), MAMBO S7 and S40 (tests/e2e/mambo) at
 // about N = 1,000,000 hexes: the same count on every block edge, round(cbrt(N / blocks)), or --cells,
 // or the `hex` command's cell size --size (S7 at 1.5: 130,302 hexes). A journal whose blocks `hex`
 // refuses (S40 today) prints the reason and the others go on.
 // Rows: "multilevel" is the `hex` command's path (HexMeshOptions::coarse_cells, --coarse: the coarse
-// level's cells, 0 none; --coarse-target its optimisation target; --halving levels in between; --smooth Catmull-Rom
+// level's cells, 0 none; --coarse-target its optimisation target; --rings and --target the
+// optimisation's HexOptimiseOptions::rings and target_quality; --smooth Catmull-Rom
 // refinement instead of trilinear);
 // --baseline adds the single-level path first ("TFI": the TFI mesh, then optimise_hex_mesh).
 // Columns: "generate" is generate_hex_mesh without optimisation or smoothing (the TFI mesh, whose
@@ -17,6 +19,7 @@
 // optimisation; "smooth" the guarded smoothing after it (the `hex` command's default does it too);
 // then the VTU write of the result. Per-stage figures go to stderr.
 // Each journal runs once through a Session (CAD projection as the CLI uses it; its time is not counted).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -47,8 +50,9 @@ struct BenchOptions {
   double size = 0;
   std::uint32_t coarse_cells = HexMeshOptions{}.coarse_cells;
   double coarse_target = HexMeshOptions{}.coarse_target_quality;
-  bool halving = HexMeshOptions{}.coarse_halving;  // levels in between
   bool smooth = HexMeshOptions{}.refine.smooth;    // Catmull-Rom refinement instead of trilinear
+  int rings = HexOptimiseOptions{}.rings;
+  double target = HexOptimiseOptions{}.target_quality;
   bool baseline = false;  // also the single-level path: TFI, then optimise_hex_mesh
 };
 
@@ -79,6 +83,15 @@ bool finish(HexMesh& mesh, const Model& model, const BoundaryProjector& projecto
   row.write_s = seconds_since(start);
   std::filesystem::remove(vtu);
   row.hexes = mesh.hexes.size();
+  // The three blocks with the lowest minimum.
+  std::vector<std::pair<double, std::uint32_t>> worst(mesh.blocks.size(), {2.0, 0});
+  for (std::uint32_t b = 0; b < worst.size(); ++b) worst[b].second = b;
+  for (std::size_t h = 0; h < mesh.hexes.size(); ++h)
+    worst[mesh.hex_block[h]].first = std::min(worst[mesh.hex_block[h]].first, row.quality.scaled_jacobian[h]);
+  std::sort(worst.begin(), worst.end());
+  std::fprintf(stderr, "  worst blocks:");
+  for (std::size_t i = 0; i < worst.size() && i < 4; ++i) std::fprintf(stderr, " %u (%.3f)", worst[i].second, worst[i].first);
+  std::fprintf(stderr, "\n");
   return true;
 }
 
@@ -114,7 +127,8 @@ int bench_one(const std::string& journal, const BenchOptions& bo) {
   options.coarse_cells = bo.coarse_cells;
   options.coarse_target_quality = bo.coarse_target;
   options.refine.smooth = bo.smooth;
-  options.coarse_halving = bo.halving;
+  options.optimisation.rings = bo.rings;
+  options.optimisation.target_quality = bo.target;
   // The TFI mesh: "generate" and the "before" figures.
   auto start = std::chrono::steady_clock::now();
   HexMeshPasses passes;
@@ -130,7 +144,7 @@ int bench_one(const std::string& journal, const BenchOptions& bo) {
     Row row;
     start = std::chrono::steady_clock::now();
     const std::clock_t cpu = std::clock();
-    auto report = optimise_hex_mesh(*mesh, projector);
+    auto report = optimise_hex_mesh(*mesh, projector, options.optimisation);
     row.optimise_s = seconds_since(start);
     row.cpu_s = cpu_seconds_since(cpu);
     if (!report) return std::fprintf(stderr, "error: %s\n", report.error().message.c_str()), 4;
@@ -185,8 +199,10 @@ int main(int argc, char** argv) {
       bo.coarse_cells = static_cast<std::uint32_t>(std::stoul(argv[++i]));
     } else if (a == "--coarse-target" && i + 1 < argc) {
       bo.coarse_target = std::stod(argv[++i]);
-    } else if (a == "--halving") {
-      bo.halving = true;
+    } else if (a == "--rings" && i + 1 < argc) {
+      bo.rings = std::stoi(argv[++i]);
+    } else if (a == "--target" && i + 1 < argc) {
+      bo.target = std::stod(argv[++i]);
     } else if (a == "--smooth") {
       bo.smooth = true;
     } else if (a == "--baseline") {

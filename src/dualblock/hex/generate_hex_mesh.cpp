@@ -172,24 +172,19 @@ Expected<std::uint64_t> multilevel_start(const TetMesh& mesh, const GeometryMode
                                          HexMeshPasses* passes) {
   HexMeshOptions coarse_options;
   coarse_options.smooth = false;
-  coarse_options.coarse_cells = options.coarse_halving ? options.coarse_cells : 0;
-  coarse_options.coarse_halving = options.coarse_halving;
-  coarse_options.coarse_target_quality = options.coarse_target_quality;
-  coarse_options.refine = options.refine;
-  coarse_options.optimisation = options.optimisation;
-  coarse_options.optimisation.target_quality = options.coarse_target_quality;
+  coarse_options.optimise = false;
   coarse_options.edge_counts = count;
   bool coarser = false;
-  for (std::uint32_t& c : coarse_options.edge_counts) {
-    coarser = coarser || c > options.coarse_cells;
-    if (c > options.coarse_cells) c = options.coarse_halving ? std::max(options.coarse_cells, (c + 1) / 2) : options.coarse_cells;
-  }
+  for (std::uint32_t& c : coarse_options.edge_counts) coarser = coarser || c > options.coarse_cells, c = std::min(c, options.coarse_cells);
   if (!coarser) return std::uint64_t(0);
   auto start = std::chrono::steady_clock::now();
-  HexMeshPasses coarse_passes;
-  auto coarse = generate_hex_mesh(mesh, geometry, projector, blocks, coarse_options, {}, &coarse_passes);
+  auto coarse = generate_hex_mesh(mesh, geometry, projector, blocks, coarse_options);
   if (!coarse) return coarse.error();
-  if (passes) passes->coarse_seconds = seconds_since(start), passes->coarse_optimisation = coarse_passes.optimisation;
+  HexOptimiseOptions coarse_optimisation = options.optimisation;
+  coarse_optimisation.target_quality = options.coarse_target_quality;
+  auto coarse_report = optimise_hex_mesh(*coarse, projector, coarse_optimisation);
+  if (!coarse_report) return coarse_report.error();
+  if (passes) passes->coarse_seconds = seconds_since(start), passes->coarse_optimisation = *coarse_report;
   start = std::chrono::steady_clock::now();
   std::vector<Vec3> tfi_points = out.points;
   std::vector<Classification> tfi_on = out.point_on;  // refinement may pick another entity of a group
@@ -210,7 +205,8 @@ Expected<std::uint64_t> multilevel_start(const TetMesh& mesh, const GeometryMode
 }
 
 // Optimisation of `out` (after the multilevel start when asked), its report in `passes`. When the
-// multilevel start leaves inverted hexes, the TFI start is optimised too and the better result kept.
+// result from the multilevel start has inverted hexes or a minimum below single_level_below, the
+// TFI start is optimised too and the better result kept.
 Status optimise_stage(const TetMesh& mesh, const GeometryModel& geometry, const BoundaryProjector& projector,
                       const BlockStructure& blocks, const HexMeshOptions& options, const std::vector<std::uint32_t>& count,
                       const Callbacks& callbacks, HexMesh& out, HexMeshPasses* passes) {
@@ -227,7 +223,7 @@ Status optimise_stage(const TetMesh& mesh, const GeometryModel& geometry, const 
   const auto start = std::chrono::steady_clock::now();
   auto report = optimise_hex_mesh(out, projector, options.optimisation, callbacks);
   if (!report.ok()) return report.error();
-  if (coarse_hexes > 0 && report->inverted_after > 0) {
+  if (coarse_hexes > 0 && (report->inverted_after > 0 || report->min_scaled_jacobian_after < options.single_level_below)) {
     HexMesh from_tfi = out;
     from_tfi.points = tfi_points, from_tfi.point_on = tfi_on;
     auto second = optimise_hex_mesh(from_tfi, projector, options.optimisation, callbacks);

@@ -32,16 +32,16 @@ struct HexMeshOptions {
   HexOptimiseOptions optimisation;
   // Multilevel generation (with optimise): the blocks meshed first at `coarse_cells` per block edge
   // (at most the target's count on each), that mesh optimised with `coarse_target_quality` as its
-  // target (1: every node), and the target's nodes interpolated in it (refine_from_coarse): the
-  // coarse optimised mesh is the block-level geometry. The target mesh starts from that unless it
-  // is worse than the TFI (more inverted hexes, or as many and a lower minimum), then is optimised
-  // where it needs it; should hexes stay inverted, the TFI start is optimised too and the better
-  // result kept. With `coarse_halving`, levels in between (each level's counts the next finer one's
-  // halved, rounded up, at least coarse_cells), each optimised then interpolated: measured worse
-  // on S7 (docs/mambo.md), so off. 0: no coarse level (TFI, then optimisation).
+  // target (1: every node), and the target's nodes interpolated in it (refine_from_coarse):
+  // the coarse optimised mesh is the block-level geometry. The target mesh starts from that unless
+  // it is worse than the TFI (more inverted hexes, or as many and a lower minimum), then is
+  // optimised where it needs it; should hexes stay inverted or the minimum scaled Jacobian stay below
+  // `single_level_below`, the TFI start is optimised too and the better result kept (at a flat block
+  // angle either start can win: S7 at cells 14, 0.01 from the multilevel start, 0.15 from the TFI).
+  // coarse_cells 0: no coarse level (TFI, then optimisation).
   std::uint32_t coarse_cells = 4;
-  bool coarse_halving = false;
   double coarse_target_quality = 0.5;
+  double single_level_below = 0.1;
   RefineOptions refine;
   // Cell count per block edge (indexed as BlockStructure::edges; opposite edges of a face equal), as
   // the coarse level uses; empty: from size or cells.

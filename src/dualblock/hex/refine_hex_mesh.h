@@ -1,6 +1,8 @@
 #pragma once
 // Multilevel hex generation: the node positions of a fine hex mesh from an optimised coarse mesh of
 // the same blocks (the coarse mesh gives the block-level geometry the fine one interpolates).
+#include <vector>
+
 #include "dualblock/core/error.h"
 #include "dualblock/geometry/projection.h"
 #include "dualblock/hex/hex_mesh.h"
