@@ -41,7 +41,7 @@ struct HexMeshOptions {
   // coarse_cells 0: no coarse level (TFI, then optimisation).
   std::uint32_t coarse_cells = 4;
   double coarse_target_quality = 0.5;
-  double single_level_below = 0.1;
+  double single_level_below = 0.05;
   RefineOptions refine;
   // Cell count per block edge (indexed as BlockStructure::edges; opposite edges of a face equal), as
   // the coarse level uses; empty: from size or cells.
