@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
@@ -163,13 +164,14 @@ bool better(const A& a, const B& b) {
   return a.inverted < b.inverted || (a.inverted == b.inverted && a.min_scaled_jacobian > b.min_scaled_jacobian);
 }
 
-// The multilevel start (HexMeshOptions::coarse_cells): the coarse level meshed and optimised, `out`
-// interpolated in it; kept when no worse than the TFI (`tfi`: its quality), else `out` is left as it
-// was. Returns the coarse hexes (0: no coarse level, or not kept).
+// The multilevel start (HexMeshOptions::coarse_cells): the coarse level meshed and optimised (with
+// `fix_flat`, the boundary nodes of the blocks with a flat angle stay), `out` interpolated in it; kept
+// when no worse than the TFI (`tfi`: its quality). Returns the coarse hexes (0: no coarse level, or
+// not kept: `out` is then unusable).
 Expected<std::uint64_t> multilevel_start(const TetMesh& mesh, const GeometryModel& geometry, const BoundaryProjector& projector,
                                          const BlockStructure& blocks, const HexMeshOptions& options,
-                                         const std::vector<std::uint32_t>& count, const HexQuality& tfi, HexMesh& out,
-                                         HexMeshPasses* passes) {
+                                         const std::vector<std::uint32_t>& count, const std::vector<char>& flat, bool fix_flat,
+                                         const HexQuality& tfi, HexMesh& out, HexMeshPasses* passes) {
   HexMeshOptions coarse_options;
   coarse_options.smooth = false;
   coarse_options.optimise = false;
@@ -182,73 +184,85 @@ Expected<std::uint64_t> multilevel_start(const TetMesh& mesh, const GeometryMode
   if (!coarse) return coarse.error();
   HexOptimiseOptions coarse_optimisation = options.optimisation;
   coarse_optimisation.target_quality = options.coarse_target_quality;
+  if (fix_flat) {
+    coarse_optimisation.fixed.assign(coarse->points.size(), 0);
+    for (std::size_t h = 0; h < coarse->hexes.size(); ++h)
+      if (flat[coarse->hex_block[h]])
+        for (std::uint32_t v : coarse->hexes[h]) coarse_optimisation.fixed[v] = coarse->point_on[v].dim < 3;
+  }
   auto coarse_report = optimise_hex_mesh(*coarse, projector, coarse_optimisation);
   if (!coarse_report) return coarse_report.error();
-  if (passes) passes->coarse_seconds = seconds_since(start), passes->coarse_optimisation = *coarse_report;
+  if (passes) passes->coarse_seconds += seconds_since(start), passes->coarse_optimisation = *coarse_report;
   start = std::chrono::steady_clock::now();
-  std::vector<Vec3> tfi_points = out.points;
-  std::vector<Classification> tfi_on = out.point_on;  // refinement may pick another entity of a group
   if (auto ok = refine_from_coarse(*coarse, projector, out, options.refine); !ok) return ok.error();
   const HexQuality refined = measure_hex_quality(out, nullptr);
   if (passes) {
-    passes->refine_seconds = seconds_since(start);
+    passes->refine_seconds += seconds_since(start);
     passes->refined_inverted = refined.inverted;
     passes->refined_min_scaled_jacobian = refined.min_scaled_jacobian;
     passes->refined_mean_scaled_jacobian = refined.mean_scaled_jacobian;
   }
-  if (better(tfi, refined)) {
-    out.points.swap(tfi_points);
-    out.point_on.swap(tfi_on);
-    return std::uint64_t(0);
-  }
-  return std::uint64_t(coarse->hexes.size());
+  return better(tfi, refined) ? std::uint64_t(0) : std::uint64_t(coarse->hexes.size());
 }
 
-// Optimisation of `out` (after the multilevel start when asked), its report in `passes`. When the
-// result from the multilevel start has inverted hexes or a minimum below single_level_below, the
-// TFI start is optimised too and the better result kept.
+// An optimised candidate of the target mesh.
+struct Candidate {
+  HexMesh mesh;
+  HexOptimiseReport report;
+  std::uint64_t coarse_hexes = 0;
+  bool poor(double below) const { return report.inverted_after > 0 || report.min_scaled_jacobian_after < below; }
+};
+
+bool better_result(const HexOptimiseReport& a, const HexOptimiseReport& b) {
+  return a.inverted_after < b.inverted_after ||
+         (a.inverted_after == b.inverted_after && a.min_scaled_jacobian_after > b.min_scaled_jacobian_after);
+}
+
+// Optimisation of `out`, its report in `passes`. The starts, each optimised, the best result kept
+// (fewest inverted, then the highest minimum): the multilevel start; with blocks with a flat angle
+// and a result below coarse_retry_below, the multilevel start with their boundary fixed on the
+// coarse level; with a result still inverted or below single_level_below, the TFI.
 Status optimise_stage(const TetMesh& mesh, const GeometryModel& geometry, const BoundaryProjector& projector,
                       const BlockStructure& blocks, const HexMeshOptions& options, const std::vector<std::uint32_t>& count,
                       const Callbacks& callbacks, HexMesh& out, HexMeshPasses* passes) {
   callbacks.report_progress("hex: optimising", 0.8);
   const HexQuality tfi = measure_hex_quality(out, nullptr);
-  const std::vector<Vec3> tfi_points = out.points;
-  const std::vector<Classification> tfi_on = out.point_on;
-  std::uint64_t coarse_hexes = 0;
-  if (options.coarse_cells > 0) {
-    auto started = multilevel_start(mesh, geometry, projector, blocks, options, count, tfi, out, passes);
-    if (!started) return started.error();
-    coarse_hexes = *started;
-  }
+  std::vector<char> flat(blocks.blocks.size(), 0);
+  bool any_flat = false;
+  for (const auto& problem : find_flat_block_angles(blocks)) flat[problem.block] = 1, any_flat = true;
   const auto start = std::chrono::steady_clock::now();
-  auto report = optimise_hex_mesh(out, projector, options.optimisation, callbacks);
-  if (!report.ok()) return report.error();
-  if (coarse_hexes > 0 && (report->inverted_after > 0 || report->min_scaled_jacobian_after < options.single_level_below)) {
-    HexMesh from_tfi = out;
-    from_tfi.points = tfi_points, from_tfi.point_on = tfi_on;
-    auto second = optimise_hex_mesh(from_tfi, projector, options.optimisation, callbacks);
-    if (!second.ok()) return second.error();
-    const auto result = [](const HexOptimiseReport& r) {
-      HexQuality q;
-      q.inverted = r.inverted_after, q.min_scaled_jacobian = r.min_scaled_jacobian_after;
-      return q;
-    };
-    if (better(result(*second), result(*report)))
-      out.points.swap(from_tfi.points), out.point_on.swap(from_tfi.point_on), report = std::move(second), coarse_hexes = 0;
+  std::optional<Candidate> best;
+  auto consider = [&](HexMesh& m, std::uint64_t coarse_hexes) -> Status {
+    auto report = optimise_hex_mesh(m, projector, options.optimisation, callbacks);
+    if (!report.ok()) return report.error();
+    if (!best || better_result(*report, best->report)) best = Candidate{std::move(m), std::move(*report), coarse_hexes};
+    return Ok{};
+  };
+  for (int fix = 0; options.coarse_cells > 0 && fix <= int(any_flat); ++fix) {
+    if (fix && best && !best->poor(options.coarse_retry_below)) break;
+    HexMesh m = out;
+    auto started = multilevel_start(mesh, geometry, projector, blocks, options, count, flat, fix == 1, tfi, m, passes);
+    if (!started) return started.error();
+    if (*started > 0)
+      if (auto ok = consider(m, *started); !ok) return ok;
   }
-  if (coarse_hexes > 0) report->passes.insert(report->passes.begin(), "multilevel");
-  report->inverted_before = tfi.inverted;
-  report->min_scaled_jacobian_before = tfi.min_scaled_jacobian;
-  report->mean_scaled_jacobian_before = tfi.mean_scaled_jacobian;
+  if (!best || best->poor(options.single_level_below))
+    if (auto ok = consider(out, 0); !ok) return ok;
+  out = std::move(best->mesh);
+  HexOptimiseReport& report = best->report;
+  if (best->coarse_hexes > 0) report.passes.insert(report.passes.begin(), "multilevel");
+  report.inverted_before = tfi.inverted;
+  report.min_scaled_jacobian_before = tfi.min_scaled_jacobian;
+  report.mean_scaled_jacobian_before = tfi.mean_scaled_jacobian;
   callbacks.message(LogLevel::info,
                     fmt::format("hex optimisation: {}{} region nodes, {} untangling iterations, {} quality sweeps; inverted {} -> {}, "
                                 "min scaled Jacobian {:.4f} -> {:.4f}",
-                                coarse_hexes ? fmt::format("from a coarse level of {} hexes, ", coarse_hexes) : std::string(),
-                                report->region_nodes, report->untangle_iterations, report->quality_sweeps, report->inverted_before,
-                                report->inverted_after, report->min_scaled_jacobian_before, report->min_scaled_jacobian_after));
+                                best->coarse_hexes ? fmt::format("from a coarse level of {} hexes, ", best->coarse_hexes) : std::string(),
+                                report.region_nodes, report.untangle_iterations, report.quality_sweeps, report.inverted_before,
+                                report.inverted_after, report.min_scaled_jacobian_before, report.min_scaled_jacobian_after));
   if (passes) {
-    passes->optimised = true, passes->optimisation = *report, passes->coarse_hexes = coarse_hexes;
-    passes->optimise_seconds = seconds_since(start);
+    passes->optimised = true, passes->optimisation = report, passes->coarse_hexes = best->coarse_hexes;
+    passes->optimise_seconds = seconds_since(start) - passes->coarse_seconds - passes->refine_seconds;
   }
   return Ok{};
 }

@@ -32,15 +32,17 @@ struct HexMeshOptions {
   HexOptimiseOptions optimisation;
   // Multilevel generation (with optimise): the blocks meshed first at `coarse_cells` per block edge
   // (at most the target's count on each), that mesh optimised with `coarse_target_quality` as its
-  // target (1: every node), and the target's nodes interpolated in it (refine_from_coarse):
-  // the coarse optimised mesh is the block-level geometry. The target mesh starts from that unless
-  // it is worse than the TFI (more inverted hexes, or as many and a lower minimum), then is
-  // optimised where it needs it; should hexes stay inverted or the minimum scaled Jacobian stay below
-  // `single_level_below`, the TFI start is optimised too and the better result kept (at a flat block
-  // angle either start can win: S7 at cells 14, 0.01 from the multilevel start, 0.15 from the TFI).
-  // coarse_cells 0: no coarse level (TFI, then optimisation).
+  // target (1: every node), and the target's nodes interpolated in it (refine_from_coarse): the
+  // coarse optimised mesh is the block-level geometry. That start is used unless it is worse than
+  // the TFI (more inverted hexes, or as many and a lower minimum), then optimised where it needs it.
+  // At a flat block angle (find_flat_block_angles) the result is erratic, so more starts are
+  // optimised and the best result kept (fewest inverted, then the highest minimum): while the best
+  // is inverted or below `coarse_retry_below`, the multilevel start again with the boundary nodes of
+  // those blocks fixed on the coarse level (S7 at cells 14: 0.20 against 0.01); while it is inverted
+  // or below `single_level_below`, the TFI. coarse_cells 0: no coarse level (TFI, then optimisation).
   std::uint32_t coarse_cells = 4;
   double coarse_target_quality = 0.5;
+  double coarse_retry_below = 0.3;
   double single_level_below = 0.05;
   RefineOptions refine;
   // Cell count per block edge (indexed as BlockStructure::edges; opposite edges of a face equal), as

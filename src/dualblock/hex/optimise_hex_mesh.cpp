@@ -334,7 +334,8 @@ std::size_t lift_worst_hexes(Context& cx, const std::vector<std::uint32_t>& poor
       const double q = verdict_hex_scaled_jacobian(cx.corners(h));
       worst = std::min(worst, q);
       if (q < cx.options.target_quality)
-        for (std::uint32_t v : mesh.hexes[h]) nodes[v] = mesh.point_on[v].dim != 0, any = true;
+        for (std::uint32_t v : mesh.hexes[h])
+          nodes[v] = mesh.point_on[v].dim != 0 && !(v < cx.options.fixed.size() && cx.options.fixed[v]), any = true;
     }
     // Done when no poor hex is left, or the worst of them rose by less than 1e-4 in five sweeps
     // (the rest of the sweeps would only polish hexes above it).
@@ -426,8 +427,9 @@ std::vector<char> region_nodes(const Context& cx, const std::vector<double>& sj,
     std::sort(next.begin(), next.end());
     front.swap(next);
   }
+  const std::vector<char>& fixed = cx.options.fixed;
   for (std::size_t v = 0; v < mesh.points.size(); ++v)
-    if (mesh.point_on[v].dim == 0 || cx.hexes_of.size(static_cast<std::uint32_t>(v)) == 0) in[v] = 0;
+    if (mesh.point_on[v].dim == 0 || cx.hexes_of.size(static_cast<std::uint32_t>(v)) == 0 || (v < fixed.size() && fixed[v])) in[v] = 0;
   return in;
 }
 

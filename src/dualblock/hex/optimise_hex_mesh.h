@@ -30,6 +30,8 @@ struct HexOptimiseOptions {
   int lift_sweeps = 50;           // pattern-search sweeps on the hexes left below target_quality
   // Weight of the volume term against the shape term (Garanzha et al.'s theta).
   double volume_weight = 0.5;
+  // Per point (may be empty): 1 keeps the point where it is (as a point on a geometric vertex).
+  std::vector<char> fixed;
 };
 
 struct HexOptimiseReport {
