@@ -88,6 +88,25 @@ TEST(HexOptimisation, SameResultForAnyThreadCount) {
   EXPECT_NE(one.points, start.points);
 }
 
+// Fixed points (the multilevel start's coarse level at flat block angles) stay; the others still untangle.
+TEST(HexOptimisation, FixedPointsStay) {
+  const PlaneBlocks& pb = cube();
+  HexMesh mesh = folded_cube(pb);
+  const HexMesh start = mesh;
+  HexOptimiseOptions options;
+  options.fixed.assign(mesh.points.size(), 0);
+  std::size_t fixed = 0;
+  for (std::size_t v = 0; v < mesh.points.size(); ++v)
+    if (mesh.point_on[v].dim == 2 && mesh.points[v][2] > 1 - 1e-12) options.fixed[v] = 1, ++fixed;  // the face z = 1
+  ASSERT_GT(fixed, 0u);
+  const auto report = optimise_hex_mesh(mesh, *pb.projector, options);
+  ASSERT_TRUE(report.ok());
+  EXPECT_EQ(report->inverted_after, 0u);
+  for (std::size_t v = 0; v < mesh.points.size(); ++v)
+    if (options.fixed[v]) EXPECT_EQ(mesh.points[v], start.points[v]) << v;
+  EXPECT_NE(mesh.points, start.points);
+}
+
 TEST(HexOptimisation, AGoodMeshIsLeftAsItIs) {
   HexMesh mesh = raw_mesh(cube(), 3);
   const HexMesh start = mesh;
