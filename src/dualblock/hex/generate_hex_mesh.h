@@ -69,16 +69,16 @@ struct HexMeshPasses {
   // find_flat_block_angles: blocks that no optimisation can mesh validly (checked before meshing).
   std::vector<std::string> block_angle_problems;
   bool optimised = false;
-  // The optimisation's passes start with "multilevel" when the mesh started from the coarse level;
-  // its "before" figures are the TFI mesh's.
+  // The kept start's optimisation: its passes start with "multilevel" when it came from a coarse
+  // level; its "before" figures are the TFI mesh's.
   HexOptimiseReport optimisation;
-  std::uint64_t coarse_hexes = 0;  // hexes of the coarse level (0: none, or its interpolation not kept)
-  // The coarse level's optimisation, and the interpolated mesh's quality (when a coarse level ran).
+  std::uint64_t coarse_hexes = 0;  // hexes of the kept start's coarse level (0: the TFI start kept)
+  // The last coarse level's optimisation and the mesh interpolated from it (when one ran).
   HexOptimiseReport coarse_optimisation;
   std::uint32_t refined_inverted = 0;
   double refined_min_scaled_jacobian = 0, refined_mean_scaled_jacobian = 0;
-  // Wall-clock seconds (benchmarks only): the coarse level (meshing and optimisation), the
-  // interpolation from it, the optimisation of the target mesh.
+  // Wall-clock seconds summed over the starts (benchmarks only): the coarse levels (meshing and
+  // optimisation), the interpolations from them, the optimisations of the target mesh.
   double coarse_seconds = 0, refine_seconds = 0, optimise_seconds = 0;
   bool smoothed = false;
   SmoothReport smoothing;
