@@ -1,22 +1,119 @@
 // Sheet tracing benchmark (issue "Dual sheets"): median / min / max time per sheet over 20 picks.
 // Usage: bench_sheets [MODEL] [TETS...]   (default: S7.step at 134494, 350000 and 900000 tets)
+//        bench_sheets --ui [--repeat N] [TETS...]   (default 134000 350000)
+// --ui: the picks of bench/ui_latency.mjs through a Session as `dualblock serve` traces them (S7, the
+// same grid points, each pick's own frame axes cycled): wall and CPU time per sheet, its tets, waves,
+// face traces and stops; the table is what the UI's preview waits for on the server.
 // Goal: median at most 15 ms at 134k, 30 ms at 350k, 100 ms at 900k on a 2-core machine
 // (the paper's S7 row: 0.57 s on average per sheet at 134k).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <ctime>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "dualblock/frame/frame_math.h"
 #include "dualblock/frame/generate_frame_field.h"
 #include "dualblock/io/load_model.h"
 #include "dualblock/sheets/dual_sheet.h"
+#include "dualblock/session/session.h"
 #include "dualblock/singularity/singularity_graph.h"
 
 using namespace dualblock;
 
+namespace {
+
+double quantile(std::vector<double> xs, double q) {
+  std::sort(xs.begin(), xs.end());
+  return xs.empty() ? 0 : xs[std::min(xs.size() - 1, static_cast<std::size_t>(q * static_cast<double>(xs.size())))];
+}
+
+// The UI's picks (bench/ui_latency.mjs): points on a low-discrepancy grid inside the box, those inside
+// the part and regular kept, each traced along its own frame axis n % 3 as the preview does.
+int ui_picks(const std::vector<std::size_t>& targets, int repeat) {
+  const std::filesystem::path dir = std::string(DUALBLOCK_SHARED_DIR) + "/models/mambo/Simple";
+  std::printf("%7s %3s %4s %9s %9s %8s %8s %6s %7s  %s\n", "tets", "#", "axis", "wall_ms", "cpu_ms", "sheet", "status",
+              "waves", "traces", "stops");
+  for (std::size_t target : targets) {
+    Session session;
+    if (auto ok = session.execute({{"cmd", "load"}, {"path", "S7.step"}, {"tets", target}}, dir); !ok) {
+      std::fprintf(stderr, "error: %s\n", ok.error().message.c_str());
+      return 3;
+    }
+    if (auto ok = session.execute({{"cmd", "frame"}}, dir); !ok) {
+      std::fprintf(stderr, "error: %s\n", ok.error().message.c_str());
+      return 4;
+    }
+    const TetMesh& mesh = session.model()->mesh;
+    const FrameStage& frames = *session.frames();
+    const TetLocator& locator = session.tet_locator();
+    const auto b = mesh.bounding_box();
+    const double golden[3] = {0.6180339887, 0.7548776662, 0.5698402910};
+    std::vector<std::pair<Vec3, Vec3>> picks;  // point, direction
+    for (int i = 0; picks.size() < 20 && i < 1000; ++i) {
+      Vec3 p;
+      for (int k = 0; k < 3; ++k) p[k] = b[k] + (0.1 + 0.8 * std::fmod(i * golden[k], 1.0)) * (b[k + 3] - b[k]);
+      if (!locator.inside(p)) continue;
+      const TetId t = locator.locate(p);
+      if (frames.singularities.tet_class[t.index()] != TetSingularity::regular) continue;
+      const auto v = mesh.tet_vertices(t);
+      std::array<Eigen::Quaterniond, 4> q;
+      for (int j = 0; j < 4; ++j) q[j] = frames.field.rotations[v[j].index()];
+      const Eigen::Matrix3d m = interpolate_frames(q, interpolation_weights(mesh, t, p)).toRotationMatrix();
+      const int k = static_cast<int>(picks.size() % 3);
+      picks.push_back({p, Vec3{m(0, k), m(1, k), m(2, k)}});
+    }
+    std::vector<double> wall, cpu;
+    for (std::size_t n = 0; n < picks.size(); ++n) {
+      const auto& [p, dir] = picks[n];
+      const nlohmann::json command = {{"cmd", "sheet"}, {"at", {p[0], p[1], p[2]}}, {"dir", {dir[0], dir[1], dir[2]}}};
+      double best_wall = 1e300, best_cpu = 1e300;
+      std::shared_ptr<const DualSheet> sheet;
+      for (int r = 0; r < repeat; ++r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const std::clock_t c0 = std::clock();
+        auto traced = session.preview_sheet(command);
+        best_cpu = std::min(best_cpu, 1000.0 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+        best_wall = std::min(best_wall, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        if (!traced) {
+          std::fprintf(stderr, "pick %zu: %s\n", n, traced.error().message.c_str());
+          break;
+        }
+        sheet = *traced;
+      }
+      if (!sheet) continue;
+      wall.push_back(best_wall), cpu.push_back(best_cpu);
+      std::string stops;
+      for (const SheetStop& s : sheet->stops) stops += std::string(to_string(s.reason)) + "x" + std::to_string(s.tets) + " ";
+      std::printf("%7zu %3zu %4zu %9.2f %9.2f %8zu %8s %6zu %7zu  %s\n", mesh.num_tets(), n, n % 3, best_wall, best_cpu,
+                  sheet->tets().size(), sheet->status == SheetStatus::closed ? "closed" : "stopped", sheet->waves,
+                  sheet->face_traces, stops.c_str());
+      std::fflush(stdout);
+    }
+    std::printf("%7zu tets: wall median %.1f p90 %.1f max %.1f ms; cpu median %.1f p90 %.1f max %.1f ms (best of %d)\n",
+                mesh.num_tets(), quantile(wall, 0.5), quantile(wall, 0.9), quantile(wall, 1.0), quantile(cpu, 0.5),
+                quantile(cpu, 0.9), quantile(cpu, 1.0), repeat);
+  }
+  return 0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "--ui") == 0) {
+    int repeat = 1;
+    std::vector<std::size_t> targets;
+    for (int i = 2; i < argc; ++i) {
+      if (std::strcmp(argv[i], "--repeat") == 0 && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
+      else targets.push_back(std::stoul(argv[i]));
+    }
+    if (targets.empty()) targets = {134000, 350000};
+    return ui_picks(targets, repeat);
+  }
   std::string model_path = std::string(DUALBLOCK_SHARED_DIR) + "/models/mambo/Simple/S7.step";
   std::vector<std::size_t> targets = {134494, 350000, 900000};
   if (argc > 1) model_path = argv[1];

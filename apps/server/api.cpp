@@ -1,6 +1,7 @@
 #include "api.h"
 
 #include <cmath>
+#include <ctime>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -8,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "buffers.h"
+#include "dualblock/assist/trace_command.h"
 #include "dualblock/frame/frame_math.h"
 #include "dualblock/io/atomic_write.h"
 #include "dualblock/io/text_scanner.h"
@@ -370,25 +372,67 @@ json sheet_summary(const DualSheet& sheet) {
   if (sheet.kind == SheetKind::boundary) summary["offset"] = sheet.boundary_offset;
   return summary;
 }
+
+// A quick preview of a field sheet (no snap): the trace ends after the wave of its first stop, when
+// the verdict (stopped) is known; nullopt when the pick is not one a trace takes (the session's own
+// trace then says why). The sheet is the whole one when it meets no stop.
+std::optional<DualSheet> quick_field_sheet(Session& session, const SheetOptions& sheet_options, const json& command) {
+  if (command["cmd"] != "sheet" || command.contains("snap") || !session.frames()) return std::nullopt;
+  const auto at = vec3_field(command, "at"), dir = vec3_field(command, "dir");
+  if (!at || !dir) return std::nullopt;
+  const TetMesh& mesh = session.model()->mesh;
+  const TetLocator& locator = session.tet_locator();
+  if (!near_the_part(mesh, *at) || !(norm(*dir) > 0) || !locator.inside(*at)) return std::nullopt;
+  SheetOptions options = sheet_options;
+  options.end_at_first_stop = true;
+  const FrameStage& frames = *session.frames();
+  auto sheet = trace_sheet(mesh, frames.field, frames.singularities, locator, *at, *dir, options);
+  if (!sheet) return std::nullopt;
+  return std::move(*sheet);
+}
 }  // namespace
 
-ApiResponse Api::preview(const json& body) {
-  if (!body.is_object() || !body.contains("cmd") || !body["cmd"].is_string())
+ApiResponse Api::preview(const json& request) {
+  if (!request.is_object() || !request.contains("cmd") || !request["cmd"].is_string())
     return error_response(400, "'preview': give a 'sheet' or 'boundary_sheet' command");
-  const std::string cmd = body["cmd"];
+  const std::string cmd = request["cmd"];
   if (cmd != "sheet" && cmd != "boundary_sheet" && cmd != "plane_sheet")
     return error_response(400, fmt::format("'preview': '{}' is not a sheet command (sheet, boundary_sheet)", cmd));
+  // "quick" asks for the verdict first; it is no field of the command.
+  json body = request;
+  bool quick = false;
+  if (body.contains("quick")) {
+    if (!body["quick"].is_boolean()) return error_response(400, "'preview': 'quick' must be true or false");
+    quick = body["quick"].get<bool>();
+    body.erase("quick");
+  }
   if (auto ok = validate_command(body); !ok) return error_response(400, ok.error().message);
+  // Wall and CPU time (the process's: a snap traces in parallel) of the trace, then of the encoding.
   const auto start = std::chrono::steady_clock::now();
-  auto sheet = session_->preview_sheet(body);
-  if (!sheet) return error_response(status_for(sheet.error()), sheet.error().message);
+  const std::clock_t cpu_start = std::clock();
+  std::shared_ptr<const DualSheet> sheet;
+  if (quick)
+    if (auto q = quick_field_sheet(*session_, options_.session.sheet, body)) sheet = std::make_shared<const DualSheet>(std::move(*q));
+  if (!sheet) {
+    // The session remembers it: accepting this command takes it as is.
+    auto traced = session_->preview_sheet(body);
+    if (!traced) return error_response(status_for(traced.error()), traced.error().message);
+    sheet = *traced;
+  }
   const double trace_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  preview_ = Preview{body, *sheet};
-  json summary = sheet_summary(**sheet);
+  const double cpu_ms = 1000.0 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  preview_ = Preview{body, sheet};
+  json summary = sheet_summary(*sheet);
   summary["command"] = body;
+  summary["partial"] = sheet->partial;
   summary["trace_ms"] = trace_ms;
-  ApiResponse r = binary_response(sheet_buffer(**sheet, 0, summary));
-  r.headers.push_back({"Server-Timing", fmt::format("trace;dur={:.2f}", trace_ms)});
+  summary["trace_cpu_ms"] = cpu_ms;
+  summary["waves"] = sheet->waves;
+  summary["face_traces"] = sheet->face_traces;
+  ApiResponse r = binary_response(sheet_buffer(*sheet, 0, summary));
+  const double encode_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() - trace_ms;
+  r.headers.push_back({"Server-Timing", fmt::format("trace;dur={:.2f}, encode;dur={:.2f}", trace_ms, encode_ms)});
   return r;
 }
 

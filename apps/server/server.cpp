@@ -11,6 +11,8 @@
 #include <fmt/format.h>
 #include <httplib.h>
 #include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <sys/socket.h>
 
 namespace dualblock::server {
@@ -128,9 +130,14 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>(std
   svr.set_payload_max_length(impl_->options.max_body_bytes);
   // httplib's default adds SO_REUSEPORT: a second `serve` on a taken port would then start and
   // share the connections with the first. Reusing a closed socket's address is all we want.
+  // No Nagle: httplib writes the headers and the body apart, and a body's last partial segment would
+  // otherwise wait for the client's delayed ACK of the headers (40 ms on Linux): a 30-60 KiB sheet
+  // preview took 45 ms more than a 700 KiB one. Accepted sockets inherit the option.
+  svr.set_tcp_nodelay(true);
   svr.set_socket_options([](socket_t sock) {
     int yes = 1;
     ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    ::setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof yes);
   });
   // Debian's build brotli-compresses text at its slowest level when the browser offers it: every
   // script would take seconds on loopback. Nothing here needs compression.

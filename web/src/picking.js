@@ -209,33 +209,52 @@ export function drawFrames(f, edge) {
 }
 
 export let previewInFlight = null, previewQueued = null;
+let previewToken = 0;  // bumped when the preview is cleared: answers that come later are dropped
+// Draws a preview answer; false when it came too late (the preview was accepted, discarded or replaced).
+async function showPreview(cmd, b, t0, token, first) {
+  if (token !== previewToken) return false;
+  const t1 = performance.now();
+  disposeGroup(previewGroup);
+  previewGroup.add(sheetObject(b, new THREE.Color(0xffc000), 0.8));
+  const t2 = performance.now();
+  const t3 = await nextFrame();
+  if (token !== previewToken) return false;
+  preview = { command: cmd, meta: b.meta };
+  const timing = { server_ms: b.meta.trace_ms, fetch_ms: t1 - t0, build_ms: t2 - t1, render_ms: t3 - t2, total_ms: t3 - t0,
+                   bytes: b.bytes, triangles: b.meta.triangles, tets: b.meta.tets, partial: !!b.meta.partial, first };
+  app.timings.push(timing);
+  const stops = b.meta.stops.map((s) => `  ${s.reason}: ${s.message}`).join('\n');
+  $('preview-info').className = 'info' + (b.meta.status === 'stopped' ? ' bad' : '');
+  $('preview-info').textContent = `preview: ${b.meta.kind} sheet, ${b.meta.tets} tets, ${b.meta.status}` +
+    `${b.meta.partial ? ' (shown to its first stop; tracing the rest...)' : ''}` +
+    `${b.meta.offset !== undefined ? `, offset ${b.meta.offset.toPrecision(3)}` : ''}` +
+    `${stops ? '\n' + stops : ''}\n${timing.total_ms.toFixed(0)} ms (trace ${timing.server_ms.toFixed(0)} ms)  Enter: accept, Esc: discard`;
+  return true;
+}
+// A field sheet is asked for quickly first: a sheet that stops comes back as soon as it does (its
+// verdict), drawn to that point; the whole sheet (what accepting gives) follows unless another choice
+// is waiting.
 export async function previewSheet(cmd) {
   if (busy) { showBusyMessage('a command is running: wait for it to finish (or Cancel it)'); return; }
   if (previewInFlight) { previewQueued = cmd; return previewInFlight; }  // keep only the latest choice
   const run = async () => {
-    const t0 = performance.now();
+    const token = ++previewToken;
+    let t0 = performance.now();
     try {
-      const b = await postBuffer('/api/preview', cmd);
-      const t1 = performance.now();
-      disposeGroup(previewGroup);
-      previewGroup.add(sheetObject(b, new THREE.Color(0xffc000), 0.8));
-      const t2 = performance.now();
-      const t3 = await nextFrame();
-      preview = { command: cmd, meta: b.meta };
-      const timing = { server_ms: b.meta.trace_ms, fetch_ms: t1 - t0, build_ms: t2 - t1, render_ms: t3 - t2, total_ms: t3 - t0,
-                       bytes: b.bytes, triangles: b.meta.triangles, tets: b.meta.tets };
-      app.timings.push(timing);
-      const stops = b.meta.stops.map((s) => `  ${s.reason}: ${s.message}`).join('\n');
-      $('preview-info').className = 'info' + (b.meta.status === 'stopped' ? ' bad' : '');
-      $('preview-info').textContent = `preview: ${b.meta.kind} sheet, ${b.meta.tets} tets, ${b.meta.status}` +
-        `${b.meta.offset !== undefined ? `, offset ${b.meta.offset.toPrecision(3)}` : ''}` +
-        `${stops ? '\n' + stops : ''}\n${timing.total_ms.toFixed(0)} ms (trace ${timing.server_ms.toFixed(0)} ms)  Enter: accept, Esc: discard`;
+      const b = await postBuffer('/api/preview', cmd.cmd === 'sheet' ? { ...cmd, quick: true } : cmd);
+      if (await showPreview(cmd, b, t0, token, true) && b.meta.partial && !previewQueued) {
+        updateButtons();
+        t0 = performance.now();
+        await showPreview(cmd, await postBuffer('/api/preview', cmd), t0, token, false);
+      }
     } catch (e) {
-      disposeGroup(previewGroup);
-      preview = null;
-      $('preview-info').className = 'info bad';
-      $('preview-info').textContent = e.message;
-      requestRender();
+      if (token === previewToken) {
+        disposeGroup(previewGroup);
+        preview = null;
+        $('preview-info').className = 'info bad';
+        $('preview-info').textContent = e.message;
+        requestRender();
+      }
     }
     updateButtons();
   };
@@ -278,15 +297,21 @@ export function chooseBoundary() {
 }
 export async function accept() {
   if (!preview) return;
+  // The whole sheet may still be on its way: the server then holds it, and accepting takes it as is.
+  if (previewInFlight) await previewInFlight;
+  if (!preview) return;
   const r = await command('/api/accept', {}, 'accept sheet');
   if (r) clearPreview();
 }
 export async function discard() {
   if (!preview) return;
   clearPreview();
+  const inFlight = previewInFlight;
+  if (inFlight) await inFlight;  // its answer would leave the server holding the preview again
   try { await postJson('/api/discard'); } catch { /* nothing kept anyway */ }
 }
 export function clearPreview() {
+  ++previewToken;
   preview = null;
   disposeGroup(previewGroup);
   $('preview-info').textContent = '';

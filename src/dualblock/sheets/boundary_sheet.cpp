@@ -272,7 +272,11 @@ Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryMode
   layer.distance = sheet_detail::distance_to_closure(mesh, layer, 4 * layer.offset);
   sheet_detail::exact_distance_in_band(mesh, geometry, layer, layer.distance);
   if (!choice.offset) adjust_offset_to_lines(mesh, singularities, normal, h, options, layer);
-  const auto trace_at = [&](double offset) -> Expected<DualSheet> {
+  // Only a closing sheet is kept from a try: the tries end at their first stop (the verdict), and the
+  // rule's sheet is traced whole again when none closes.
+  SheetOptions verdict_options = options;
+  verdict_options.end_at_first_stop = true;
+  const auto trace_at = [&](double offset, const SheetOptions& trace_options) -> Expected<DualSheet> {
     layer.offset = offset;
     // The face's tet, or (when all its vertices lie on the layer's surfaces, e.g. in a corner) the first
     // regular tet near it that the sheet crosses.
@@ -286,15 +290,16 @@ Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryMode
     spec.direction = normal;
     spec.kind = SheetKind::boundary;
     spec.layer = &layer;
-    DualSheet sheet = sheet_detail::run_trace(mesh, field, singularities, options, spec);
+    DualSheet sheet = sheet_detail::run_trace(mesh, field, singularities, trace_options, spec);
     sheet_detail::orient_by_level_set(mesh, layer, sheet);
     sheet.boundary_offset = offset;
     sheet.boundary_offset_rule = offset;
     return sheet;
   };
   const double rule = layer.offset;
-  Expected<DualSheet> sheet = trace_at(rule);
-  if (choice.offset || !sheet || sheet->status == SheetStatus::closed) return sheet;
+  if (choice.offset) return trace_at(rule, options);
+  Expected<DualSheet> sheet = trace_at(rule, verdict_options);
+  if (!sheet || sheet->status == SheetStatus::closed) return sheet;  // closed: whole
   // The rule's offset stops (it passed beyond a line that then leaves the surface, or under one that
   // dips towards it): the first of a few offsets up to 3 edge lengths that closes; none closing, the
   // rule's sheet stays (its stops say where). A boundary sheet does not go past a line farther than
@@ -302,13 +307,12 @@ Expected<DualSheet> trace_boundary_sheet(const TetMesh& mesh, const GeometryMode
   for (double edges : options.boundary_offset_tries) {
     const double offset = edges * h;
     if (std::abs(offset - rule) < 0.05 * h || offset > 4 * options.boundary_offset_edges * h) continue;
-    Expected<DualSheet> trial = trace_at(offset);
+    Expected<DualSheet> trial = trace_at(offset, verdict_options);
     if (!trial || trial->status != SheetStatus::closed) continue;
     trial->boundary_offset_rule = rule;
     return trial;
   }
-  return sheet;
-  return sheet;
+  return sheet->partial && !options.end_at_first_stop ? trace_at(rule, options) : sheet;
 }
 
 }  // namespace dualblock

@@ -52,6 +52,13 @@ struct SheetOptions {
   // many degrees of it alike is ambiguous: the sheet takes the closer one and warns.
   double ambiguous_axis_deg = 10.0;
   std::size_t max_waves = 100000;    // bound on the breadth-first loop
+  // For a caller that needs the verdict before the sheet (a preview drawn at once, snap's tries):
+  // the breadth-first loop ends after the wave in which a front first stops for a reason that makes
+  // the sheet stopped (any but boundary_layer_end), when fronts remain. The sheet is then `partial`:
+  // exactly the whole trace's first waves (the loop is sequential and ordered), so its status is the
+  // whole trace's (stopped) and its stops are those met so far (no `filtered` check: the fronts
+  // that would reach those tets were not run). A sheet that meets no such stop is the whole one.
+  bool end_at_first_stop = false;
   // A front reaching a tet whose vertex sides were set by an older part of the sheet (see
   // topological_filter) with a normal more than this apart starts a new piece there.
   double self_intersection_angle_deg = 45.0;
@@ -141,6 +148,7 @@ struct DualSheet {
   std::array<Vec3, 3> start_axes{};
   std::vector<std::string> warnings;   // advice that leaves the sheet as traced (a direction between two axes)
   std::size_t waves = 0;               // breadth-first waves run
+  bool partial = false;                // ended at its first stop (SheetOptions::end_at_first_stop)
   std::size_t layers = 1;              // parts of the sheet (1 + sheet self-crossings)
   std::size_t filtered_cuts = 0;       // cuts the geometric filter kept from propagating
   std::size_t snapped_cuts = 0;        // cuts through a vertex resolved by the symbolic perturbation

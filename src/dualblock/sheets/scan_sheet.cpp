@@ -98,7 +98,11 @@ Expected<DualSheet> trace_sheet_snapped(const TetMesh& mesh, const FrameField& f
                                         double radius, const SheetOptions& options) {
   if (!(radius > 0 && std::isfinite(radius)))
     return input_error(fmt::format("'snap' must be a positive distance, got {}", radius));
-  auto pick = trace_sheet(mesh, field, singularities, locator, point, direction, options);
+  // Only a closing sheet is kept from a try: every trace ends at its first stop (the verdict), and the
+  // pick's own sheet is traced whole again when no offset closes.
+  SheetOptions verdict_options = options;
+  verdict_options.end_at_first_stop = true;
+  auto pick = trace_sheet(mesh, field, singularities, locator, point, direction, verdict_options);
   if (!pick) return pick.error();
   SheetSnap snap;
   snap.radius = radius;
@@ -118,7 +122,8 @@ Expected<DualSheet> trace_sheet_snapped(const TetMesh& mesh, const FrameField& f
   for (std::size_t begin = 0; begin < order.size(); begin += 8) {
     const std::vector<double> batch(order.begin() + static_cast<long>(begin),
                                     order.begin() + static_cast<long>(std::min(order.size(), begin + 8)));
-    std::vector<Expected<DualSheet>> sheets = trace_offsets(mesh, field, singularities, locator, point, axis, batch, options);
+    std::vector<Expected<DualSheet>> sheets =
+        trace_offsets(mesh, field, singularities, locator, point, axis, batch, verdict_options);
     for (std::size_t i = 0; i < batch.size(); ++i) {
       ++snap.tried;
       if (!sheets[i] || sheets[i]->status != SheetStatus::closed) continue;
@@ -128,6 +133,10 @@ Expected<DualSheet> trace_sheet_snapped(const TetMesh& mesh, const FrameField& f
       sheet.warnings.insert(sheet.warnings.begin(), pick->warnings.begin(), pick->warnings.end());
       return sheet;
     }
+  }
+  if (pick->partial && !options.end_at_first_stop) {
+    pick = trace_sheet(mesh, field, singularities, locator, point, direction, options);
+    if (!pick) return pick.error();
   }
   pick->snap = snap;
   pick->warnings.push_back(fmt::format("no offset within {:g} of the pick along its axis closes (snap tried {} offsets "

@@ -233,6 +233,7 @@ class Engine {
 
   void add_stop(SheetStop::Reason reason, TetId t, std::uint32_t entity, const std::string& message) {
     tet_flags_[t.index()] |= kStopped;
+    if (reason != SheetStop::Reason::boundary_layer_end) stopped_ = true;
     for (SheetStop& s : stops_) {
       if (s.reason == reason && s.singular_entity == entity) {
         ++s.tets;
@@ -303,6 +304,8 @@ class Engine {
   std::size_t snapped_ = 0;
   std::size_t traces_ = 0, steps_ = 0, fallbacks_ = 0;
   std::size_t waves_ = 0;
+  bool stopped_ = false;  // a stop that makes the sheet stopped was met
+  bool partial_ = false;  // the loop ended there (end_at_first_stop)
   Vec3 start_normal_{};
   bool fixed_normal_ = false;  // plane sheets: every cut and piece carries the plane's normal
   Vec3 start_direction_{};
@@ -737,9 +740,13 @@ DualSheet Engine::run(const StartSpec& start) {
                   current.end());
     for (const Candidate& c : current) process(c, wave);
     ++wave;
+    if (opt_.end_at_first_stop && stopped_ && !next_.empty()) {
+      partial_ = true;
+      next_.clear();
+    }
   }
   waves_ = wave;
-  check_closure();
+  if (!partial_) check_closure();
   return output(start);
 }
 
@@ -755,6 +762,7 @@ DualSheet Engine::output(const StartSpec& start) {
   sheet.start_axes = start_axes_;
   sheet.warnings = std::move(warnings_);
   sheet.waves = waves_;
+  sheet.partial = partial_;
   sheet.layers = num_layers_;
   sheet.filtered_cuts = filtered_;
   sheet.snapped_cuts = snapped_;

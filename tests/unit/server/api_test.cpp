@@ -248,6 +248,58 @@ TEST_F(DemoApi, FramesNearAPoint) {
   EXPECT_EQ(post(api(), "/api/frames", {{"at", {1, 1, 0.5}}, {"radius", 1}, {"max", 0}}).status, 400);
 }
 
+// A quick preview answers a stopping field sheet at its first stop (partial, its verdict stopped);
+// the whole preview and accepting both give the whole sheet; a sheet that meets no stop is whole at once.
+TEST_F(DemoApi, QuickPreviewIsPartialOnlyForAStoppingSheet) {
+  const json bbox = state()["report"]["bbox"];
+  bool partial_seen = false, whole_seen = false;
+  for (int i = 1; i < 40 && !(partial_seen && whole_seen); ++i) {
+    json at = json::array();
+    for (int k = 0; k < 3; ++k) {
+      const double lo = bbox[k], hi = bbox[k + 3];
+      at.push_back(lo + (0.1 + 0.8 * std::fmod(i * (0.618034 + 0.13 * k), 1.0)) * (hi - lo));
+    }
+    const auto p = post(api(), "/api/pick", {{"at", at}});
+    if (p.status != 200 || !body_of(p)["inside"] || body_of(p)["singular"]) continue;
+    for (int k = 0; k < 3; ++k) {
+      const json command = {{"cmd", "sheet"}, {"at", at}, {"dir", body_of(p)["axes"][k]}};
+      json quick_body = command;
+      quick_body["quick"] = true;
+      const auto q = post(api(), "/api/preview", quick_body);
+      ASSERT_EQ(q.status, 200) << q.body;
+      const json quick = parse_buffer(q.body).header["meta"];
+      EXPECT_EQ(quick["command"], command);  // "quick" is no field of the command
+      EXPECT_EQ(body_of(get(api(), "/api/state"))["preview_command"], command);
+      const auto w = post(api(), "/api/preview", command);
+      ASSERT_EQ(w.status, 200) << w.body;
+      const json whole = parse_buffer(w.body).header["meta"];
+      EXPECT_FALSE(whole["partial"]);
+      if (quick["partial"]) {
+        if (partial_seen) continue;
+        partial_seen = true;
+        EXPECT_EQ(quick["status"], "stopped");
+        EXPECT_EQ(whole["status"], "stopped");
+        EXPECT_LT(quick["tets"].get<int>(), whole["tets"].get<int>());
+        // Accepted after the quick answer alone, the sheet is the whole one.
+        ASSERT_EQ(post(api(), "/api/preview", quick_body).status, 200);
+        const auto a = post(api(), "/api/accept");
+        ASSERT_EQ(a.status, 200) << a.body;
+        EXPECT_EQ(body_of(a)["state"]["report"]["sheets"].back()["tets"], whole["tets"]);
+        ASSERT_EQ(post(api(), "/api/undo").status, 200);
+      } else if (!whole_seen) {
+        whole_seen = true;
+        EXPECT_EQ(quick["status"], whole["status"]);
+        EXPECT_EQ(quick["tets"], whole["tets"]);
+        EXPECT_EQ(quick["triangles"], whole["triangles"]);
+      }
+    }
+  }
+  EXPECT_TRUE(partial_seen);
+  EXPECT_TRUE(whole_seen);
+  EXPECT_EQ(post(api(), "/api/preview", {{"cmd", "sheet"}, {"at", {0.7, 0.6, 0.5}}, {"dir", {1, 0, 0}}, {"quick", 1}}).status, 400);
+  EXPECT_EQ(post(api(), "/api/discard").status, 200);
+}
+
 TEST_F(DemoApi, PreviewChangesNothingAcceptUndoRedoRemove) {
   const json before = state();
   const json command = {{"cmd", "sheet"}, {"at", {0.7, 0.6, 0.5}}, {"dir", {1, 0, 0}}};
