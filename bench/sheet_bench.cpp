@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "dualblock/frame/frame_math.h"
 #include "dualblock/frame/generate_frame_field.h"
 #include "dualblock/io/load_model.h"
@@ -87,7 +89,15 @@ int ui_picks(const std::vector<std::size_t>& targets, int repeat) {
       }
       if (!sheet) continue;
       wall.push_back(best_wall), cpu.push_back(best_cpu);
-      std::string stops;
+      // A fingerprint of the sheet (pieces, cuts, surface), to compare builds: equal sheets, equal hashes.
+      std::uint64_t hash = 1469598103934665603ull;
+      auto mix = [&](const void* data, std::size_t bytes) {
+        for (std::size_t b = 0; b < bytes; ++b) hash = (hash ^ static_cast<const unsigned char*>(data)[b]) * 1099511628211ull;
+      };
+      for (const SheetTetPiece& piece : sheet->pieces) mix(&piece.tet, 4), mix(&piece.normal, 24), mix(&piece.cuts, 16);
+      for (const EdgeCut& c : sheet->cuts) mix(&c.edge, 4), mix(&c.t, 8), mix(&c.normal, 24);
+      for (const Vec3& p : sheet->surface_points) mix(&p, 24);
+      std::string stops = fmt::format("{:016x} ", hash);
       for (const SheetStop& s : sheet->stops) stops += std::string(to_string(s.reason)) + "x" + std::to_string(s.tets) + " ";
       std::printf("%7zu %3zu %4zu %9.2f %9.2f %8zu %8s %6zu %7zu  %s\n", mesh.num_tets(), n, n % 3, best_wall, best_cpu,
                   sheet->tets().size(), sheet->status == SheetStatus::closed ? "closed" : "stopped", sheet->waves,

@@ -99,6 +99,7 @@ namespace {
 
 using Quat = Eigen::Quaterniond;
 
+
 struct Cut {
   EdgeId edge;
   std::uint32_t layer = 0;
@@ -522,7 +523,7 @@ void Engine::cut_tet(TetId t, std::uint32_t layer, std::uint32_t src, bool plane
   std::array<Quat, 4> q;
   if (!plane_mode) {
     q[0] = field_.rotations[v[0].index()];
-    for (int i = 1; i < 4; ++i) q[i] = closest_image(q[0], field_.rotations[v[i].index()]).image;
+    for (int i = 1; i < 4; ++i) q[i] = matched_image(q[0], field_.rotations[v[i].index()]);
   }
   const Vec3 n_src = cuts_[src].normal, p_src = cuts_[src].point;
   std::vector<std::uint32_t>& created = created_scratch_;
@@ -770,13 +771,14 @@ DualSheet Engine::output(const StartSpec& start) {
   sheet.trace_steps = steps_;
   sheet.trace_fallbacks = fallbacks_;
   // Cuts sorted by (edge, creation order); aliases map to their original.
-  std::vector<std::uint32_t> order;
-  order.reserve(cuts_.size());
+  // Sorted as packed (key << 32 | index) integers: no indirection in the comparisons.
+  std::vector<std::uint64_t> keys;
+  keys.reserve(cuts_.size());
   for (std::uint32_t i = 0; i < cuts_.size(); ++i)
-    if (cuts_[i].alias_of == kNone) order.push_back(i);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return cuts_[a].edge != cuts_[b].edge ? cuts_[a].edge < cuts_[b].edge : a < b;
-  });
+    if (cuts_[i].alias_of == kNone) keys.push_back(std::uint64_t{cuts_[i].edge.value} << 32 | i);
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::uint32_t> order(keys.size());
+  for (std::size_t k = 0; k < keys.size(); ++k) order[k] = static_cast<std::uint32_t>(keys[k]);
   std::vector<std::uint32_t> out_index(cuts_.size(), kNone);
   sheet.cuts.reserve(order.size());
   for (std::uint32_t k = 0; k < order.size(); ++k) {
@@ -787,12 +789,12 @@ DualSheet Engine::output(const StartSpec& start) {
   }
   for (std::uint32_t i = 0; i < cuts_.size(); ++i)
     if (cuts_[i].alias_of != kNone) out_index[i] = out_index[cuts_[i].alias_of];
-  std::vector<std::uint32_t> porder(pieces_.size());
-  std::iota(porder.begin(), porder.end(), 0u);
-  std::sort(porder.begin(), porder.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return pieces_[a].tet != pieces_[b].tet ? pieces_[a].tet < pieces_[b].tet
-                                            : pieces_[a].index_in_tet < pieces_[b].index_in_tet;
-  });
+  // (tet, index in tet) is unique: a tet's pieces are numbered 0, 1, ... in creation order.
+  keys.clear();
+  for (std::uint32_t i = 0; i < pieces_.size(); ++i) keys.push_back(std::uint64_t{pieces_[i].tet.value} << 32 | i);
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::uint32_t> porder(keys.size());
+  for (std::size_t k = 0; k < keys.size(); ++k) porder[k] = static_cast<std::uint32_t>(keys[k]);
   std::vector<std::uint8_t> signs;
   signs.reserve(porder.size());
   sheet.pieces.reserve(porder.size());
