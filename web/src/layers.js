@@ -2,7 +2,7 @@
 import * as THREE from 'three';
 import { getBuffer, postBuffer } from './api.js';
 import { $, app, layerVisible, showMessage, state } from './session.js';
-import { applyClipping, clip, clipped, clipping, clipPlanes, disposeGroup, fit, flyTo, layers, model, requestRender, sectionGroup, setDepthRange, setModel } from './scene.js';
+import { applyClipping, clip, clipped, clipping, clipPlanes, disposeGroup, fit, flyTo, keepInView, layers, model, requestRender, sectionGroup, setDepthRange, setModel } from './scene.js';
 import { showWorstHexes, zoneColour } from './zones.js';
 import { glyphLength, pick } from './picking.js';
 
@@ -319,8 +319,13 @@ export async function loadHex() {
     ((r.problems ?? []).length ? `\nnot a valid mesh of the part: ${r.problems.join('; ')}` : '');
   drawHistogram(histogramBins(state.report.hex, hexData.meta));
   buildHex();
+  // A new hex mesh is shown: its layer on (it may have been switched off), the camera on it.
+  restoreLayers(['hex'], true);
+  hexBox.setFromArray(hexData.arrays.positions);
+  keepInView(hexBox);
   if (clip.on) loadSection();
 }
+export const hexBox = new THREE.Box3();
 
 // CAD defects found at load (report cad.defects): what, where (click to fly there), and the healing.
 export function showCadDefects(cad) {
@@ -350,6 +355,7 @@ export function clearBlocks() {
 }
 export function clearHex() {
   hexData = null;
+  hexBox.makeEmpty();
   buildHex();
   $('hex-info').textContent = '';
   drawHistogram([]);

@@ -4,12 +4,12 @@ import * as THREE from 'three';
 import { computeBoundsTree, disposeBoundsTree, acceleratedRaycast } from 'three-mesh-bvh';
 import { getJson, getText, postJson } from './api.js';
 import { $, app, busy, command, hooks, keyOf, layerVisible, progressText, setState, setStatus, showMessage, state } from './session.js';
-import { camera, canvas, clip, disposeGroup, fit, layers, markerGroup, model, pickGroup, requestRender, scene, sectionGroup, setModel, setOrthographic, stats, viewFrom } from './scene.js';
-import { autoHidden, buildBlocks, clearBlocks, clearHex, loadBlocks, loadBoundary, loadHex, loadSection, loadSingularities, showCadDefects, toggleClipFlip, updateClip } from './layers.js';
+import { boxOnScreen, camera, canvas, clip, controls, disposeGroup, fit, layers, markerGroup, model, pickGroup, requestRender, scene, sectionGroup, setModel, setOrthographic, stats, viewFrom } from './scene.js';
+import { autoHidden, buildBlocks, clearBlocks, clearHex, hexBox, loadBlocks, loadBoundary, loadHex, loadSection, loadSingularities, showCadDefects, toggleClipFlip, updateClip } from './layers.js';
 import { clearFocus, clearZones, loadZones, showValidity, zoneData } from './zones.js';
 import { hiddenSheets, sheetColour, sheetMeshes, syncSheets } from './sheets.js';
 import { accept, boundaryCommand, chooseAxis, chooseWorldAxis, chooseBoundary, choosePlane, clearPick, clearPreview, discard, pick, pickAt, pickHint, preview, previewSheet, raycaster, scanAxis, screenRay, surfaceHit } from './picking.js';
-import { showHistory, updateButtons, updateLegend } from './panels.js';
+import { keepBoxes, showHistory, updateButtons, updateLegend } from './panels.js';
 import { addSurfaceAt, hoverAt, resetEntities, showCurveIds, showVertexIds } from './entities.js';
 import './style.css';
 
@@ -219,15 +219,17 @@ window.addEventListener('keydown', (e) => {
   else if (e.key === 'h' || e.key === 'H' || e.key === '?') toggleHelp();
 });
 
-// Enter in a box: the box's own action (load, export, a boundary sheet with the new choices), else it
-// accepts the preview as anywhere on the page, and says so.
+// Enter in a box: the box's own action (load, export, a boundary sheet with the new choices). Only the
+// sheet's own boxes go on to accept the preview; Enter in another (the tets or cells asked) leaves the
+// box and says that the preview waits: an option typed for a later step never accepts a sheet.
 function enterInBox(box) {
   const boundaryBoxes = ['boundary-offset', 'boundary-surfaces'];
   box.blur();
   if (box.id === 'load-path') loadPath();
   else if (box.id === 'export-path') runExport();
   else if (boundaryBoxes.includes(box.id) && pick && keyOf(boundaryCommand(pick.surfacePoint)) !== keyOf(preview?.command)) chooseBoundary();
-  else if (preview) { showMessage('Enter: the preview is accepted (the box was left)', true); accept(); }
+  else if (boundaryBoxes.includes(box.id) && preview) { showMessage('Enter: the preview is accepted (the box was left)', true); accept(); }
+  else if (preview) showMessage('Enter left the box; the sheet preview is still pending: Enter again accepts it, Esc discards it', true);
   else showMessage('Enter accepts a sheet preview; there is none (pick the part, then an axis)');
 }
 
@@ -259,6 +261,10 @@ Object.defineProperties(app, Object.getOwnPropertyDescriptors({
     return out;
   },
   get cameraType() { return camera.type; },
+  // The share of the screen the hex mesh's box covers (0: off screen or around the camera).
+  hexOnScreen: () => boxOnScreen(hexBox),
+  // Moves the camera to look at `target` from `position` (tests: a view that shows nothing).
+  lookFrom: (position, target) => { camera.position.set(...position); controls.target.set(...target); controls.update(); requestRender(); },
   pickLabels: () => pickGroup.children.filter((o) => o.userData.label).map((o) => o.userData.label),
   runCommand: (path, body) => command(path, body),
   progressText: (p) => progressText(p),
@@ -284,6 +290,7 @@ window.dualblock = app;
 hooks.applyState = applyState;
 hooks.updateButtons = updateButtons;
 
+keepBoxes();
 (async () => {
   try {
     await applyState(await getJson('/api/state'));

@@ -90,3 +90,20 @@ export function updateLegend() {
     axisColours.map((c, k) => `${swatch(`#${new THREE.Color(c).getHexString()}`, `axis ${k + 1}`)} ${k + 1}`).join(' ') + '</div>');
   $('legend').innerHTML = parts.join('');
 }
+
+// The option boxes (data-persist: tets and cells asked, paths, boundary choices, relax) keep what was
+// typed across reloads, in this browser's localStorage; a box never typed in keeps its default.
+const storeKey = (box) => `dualblock.box.${box.id}`;
+export function keepBoxes() {
+  for (const box of document.querySelectorAll('[data-persist]')) {
+    try {
+      const kept = localStorage.getItem(storeKey(box));
+      if (kept !== null) { if (box.type === 'checkbox') box.checked = kept === 'true'; else box.value = kept; }
+    } catch { /* no storage (private mode): the defaults */ }
+    const save = () => {
+      try { localStorage.setItem(storeKey(box), box.type === 'checkbox' ? String(box.checked) : box.value); } catch { /* as above */ }
+    };
+    box.addEventListener('input', save);
+    box.addEventListener('change', save);
+  }
+}

@@ -189,6 +189,39 @@ export function fit() {
   requestRender();
 }
 
+// The share of the screen the projection of `box` covers (clipped to the screen), 0 when it is off
+// screen or reaches behind the camera (the camera is in it or next to it: no overview).
+const corner = new THREE.Vector3();
+export function boxOnScreen(box) {
+  if (box.isEmpty()) return 0;
+  camera.updateMatrixWorld();
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+  for (let k = 0; k < 8; ++k) {
+    corner.set(k & 1 ? box.max.x : box.min.x, k & 2 ? box.max.y : box.min.y, k & 4 ? box.max.z : box.min.z);
+    if (corner.clone().applyMatrix4(camera.matrixWorldInverse).z > -camera.near) return 0;
+    corner.project(camera);
+    x0 = Math.min(x0, corner.x); x1 = Math.max(x1, corner.x); y0 = Math.min(y0, corner.y); y1 = Math.max(y1, corner.y);
+  }
+  const w = Math.min(x1, 1) - Math.max(x0, -1), h = Math.min(y1, 1) - Math.max(y0, -1);
+  return w > 0 && h > 0 ? (w * h) / 4 : 0;
+}
+// A new result (the hex mesh) is shown whole when the view would show little or none of it: the
+// camera keeps its direction and frames the box. True when it moved.
+export function keepInView(box) {
+  if (box.isEmpty() || boxOnScreen(box) >= 0.02) return false;
+  const centre = box.getCenter(new THREE.Vector3()), diag = box.getSize(new THREE.Vector3()).length();
+  const dir = camera.position.clone().sub(controls.target);
+  if (!(dir.lengthSq() > 0)) dir.set(0.55, -0.8, 0.6);
+  dir.normalize();
+  controls.target.copy(centre);
+  camera.position.copy(centre).addScaledVector(dir, diag * 1.6);
+  zoomFor(diag * 1.6);
+  camera.updateProjectionMatrix();
+  controls.update();
+  requestRender();
+  return true;
+}
+
 // The camera on the line from the part's centre along `dir`, at the fitting distance. z stays up
 // (the orbit controls keep their up): a view along z is nudged off the pole, +y at the top.
 export function viewFrom(dir) {

@@ -60,11 +60,18 @@ test('cube: the session never surprises', async () => {
   assert.equal(await page.textContent('#undo'), 'Undo sheet #1');
   assert.deepEqual(await page.locator('#history li').allTextContents(), ['load cube.geo', 'frame field', 'sheet #1']);
 
-  // Bug 9: Enter in a number box accepts the preview (and says so).
+  // Bug 9, and the second trial: Enter in a box that is not the sheet's (the cells box) never accepts
+  // the preview; it leaves the box and says that the preview waits, and Enter again accepts it.
   await previewAxis(centre, 1);
   await page.focus('#hex-cells');
+  const journal = await app(async () => (await (await fetch('/api/state')).json()).journal_length);
+  await page.keyboard.press('Enter');
+  await page.waitForTimeout(500);
+  assert.equal(await app(async () => (await (await fetch('/api/state')).json()).journal_length), journal, 'Enter in the cells box accepted the sheet');
+  assert.ok(await app(() => window.dualblock.preview), 'the preview is still pending');
+  assert.match(await page.textContent('#message'), /still pending/);
+  assert.notEqual(await app(() => document.activeElement?.id), 'hex-cells');
   await acceptWith('Enter');
-  assert.match(await page.textContent('#message'), /accepted/);
 
   // Bug 8: a reload with a preview pending shows it again, and Enter accepts it.
   await previewAxis(centre, 2);
@@ -79,10 +86,17 @@ test('cube: the session never surprises', async () => {
     await page.click(id);
     await idle();
   }
+  // The second trial: a hex mesh never leaves the view empty, whatever the hex box and the camera were.
+  await page.uncheck('[data-layer="hex"]');
+  await app(() => window.dualblock.lookFrom([30, 30, 30], [60, 60, 60]));  // looking away from the part
   await page.fill('#hex-cells', '2');
   await page.click('#hex');
   await page.waitForFunction(() => window.dualblock.state.hex === true, null, { timeout: 60000 });
   await idle();
+  assert.equal(await page.isChecked('[data-layer="hex"]'), true, 'the new hex mesh is shown');
+  assert.ok(await app(() => window.dualblock.hexOnScreen()) > 0.05, 'the hex mesh is in view');
+  await page.waitForTimeout(300);
+  assert.ok((await viewShot('hex-in-view')).stats.colours > 20, 'the view shows the hex mesh');
   const steps = await page.locator('#history li').count();
   await page.click('#check');
   await idle();
@@ -154,4 +168,19 @@ test('cube: the session never surprises', async () => {
   assert.ok(shot.stats.colours > 20);
   await page.keyboard.press('Escape');
   assert.equal(await app(() => window.dualblock.focus), null);
+});
+
+test('cube: the option boxes are kept across reloads', async () => {
+  const boxes = { '#demo-tets': '7000', '#hex-cells': '3', '#boundary-offset': '0.05', '#boundary-surfaces': '2 5', '#export-path': 'mesh.vtu' };
+  for (const [box, value] of Object.entries(boxes)) await page.fill(box, value);
+  await page.uncheck('#boundary-smooth');
+  await page.check('#relax');
+  await page.uncheck('#auto-frame');
+  await page.reload();
+  await page.waitForFunction(() => window.dualblock?.ready === true, null, { timeout: 60000 });
+  for (const [box, value] of Object.entries(boxes)) assert.equal(await page.inputValue(box), value, box);
+  assert.equal(await page.isChecked('#boundary-smooth'), false);
+  assert.equal(await page.isChecked('#relax'), true);
+  assert.equal(await page.isChecked('#auto-frame'), false);
+  assert.equal(await page.inputValue('#load-path'), 'cube.geo');  // typed in the first test
 });
