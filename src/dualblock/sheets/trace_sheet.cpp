@@ -520,8 +520,8 @@ void Engine::cut_tet(TetId t, std::uint32_t layer, std::uint32_t src, bool plane
   std::array<EdgeId, 6> edges;
   std::array<std::uint32_t, 6> ec;
   for (int e = 0; e < 6; ++e) edges[e] = mesh_.tet_edge(t, e), ec[e] = find_cut(edges[e], layer);
-  std::array<Quat, 4> q;
-  if (!plane_mode) {
+  std::array<Quat, 4> q;  // only the face traces read them (not a boundary sheet's level set)
+  if (!plane_mode && !layer_) {
     q[0] = field_.rotations[v[0].index()];
     for (int i = 1; i < 4; ++i) q[i] = matched_image(q[0], field_.rotations[v[i].index()]);
   }
