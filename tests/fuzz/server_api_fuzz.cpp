@@ -3,7 +3,9 @@
 // separated by a blank line, each "METHOD PATH[?QUERY]\nBODY". The commands that mesh or
 // write (load, load_demo, frame, hex, export, command) are left out: they take seconds, and the
 // journal target fuzzes their validation. After each input its accepted commands are undone, so
-// that inputs depend on each other as little as the undo history allows.
+// that inputs depend on each other as little as the undo history allows. Every 4,096 inputs the
+// session starts afresh: its journal and history only grow, and each request got slower with them
+// (200 executions/s at the start, 56 after 68,000).
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -22,6 +24,24 @@ using dualblock::server::ApiRequest;
 
 Api* g_api = nullptr;
 std::filesystem::path g_dir;
+std::uint64_t g_inputs = 0;
+constexpr std::uint64_t kInputsPerSession = 4096;
+
+// A session holding the demo part at 3,000 tets and its frame field, in a folder of its own.
+void start_session() {
+  delete g_api;
+  const std::filesystem::path dir = g_dir / std::to_string(g_inputs);
+  std::error_code ec;
+  std::filesystem::remove_all(g_dir, ec);
+  std::filesystem::create_directories(dir);
+  dualblock::server::ApiOptions options;
+  options.work_dir = dir;
+  g_api = new Api(options);
+  ApiRequest load{"POST", "/api/load_demo", R"({"tets": 3000})", "application/json", {}};
+  if (g_api->handle(load).status != 200) std::abort();
+  ApiRequest frame{"POST", "/api/frame", "{}", "application/json", {}};
+  if (g_api->handle(frame).status != 200) std::abort();
+}
 
 bool expensive(std::string_view path) {
   for (std::string_view p : {"/api/load", "/api/load_demo", "/api/frame", "/api/hex", "/api/export", "/api/command"})
@@ -61,22 +81,16 @@ ApiRequest parse(std::string_view chunk) {
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   g_dir = std::filesystem::temp_directory_path() / ("dualblock-fuzz-api-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(g_dir);
   std::atexit([] {
     std::error_code ec;
     std::filesystem::remove_all(g_dir, ec);
   });
-  dualblock::server::ApiOptions options;
-  options.work_dir = g_dir;
-  g_api = new Api(options);
-  ApiRequest load{"POST", "/api/load_demo", R"({"tets": 3000})", "application/json", {}};
-  if (g_api->handle(load).status != 200) std::abort();
-  ApiRequest frame{"POST", "/api/frame", "{}", "application/json", {}};
-  if (g_api->handle(frame).status != 200) std::abort();
+  start_session();
   return 0;
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (++g_inputs % kInputsPerSession == 0) start_session();
   const std::string_view input(reinterpret_cast<const char*>(data), size);
   int accepted = 0;
   std::size_t start = 0;
