@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 
 #include <signal.h>
@@ -18,6 +19,7 @@
 #include "dualblock/geometry/feature_detection.h"
 #include "dualblock/geometry/topology_from_labels.h"
 #include "dualblock/io/geo_safety.h"
+#include "dualblock/io/gmsh_generate_child.h"
 #include "dualblock/io/gmsh_session.h"
 #include "dualblock/io/text_scanner.h"
 #include "dualblock/mesh/tet_shape.h"
@@ -479,6 +481,25 @@ void set_meshing_options(const GmshLoadOptions& options, double size) {
 }
 
 
+// gmsh's generate(3) on the current model, in a child process unless options.mesh_in_child is
+// off; "" or what failed, in gmsh's words (its messages are dropped, as they always were: only an
+// error counts). A cancel (a progress callback that throws) goes through.
+std::string generate_3d(const GmshLoadOptions& options, double expected_tets, const std::string& step,
+                        const Callbacks& callbacks, GmshSession& session) {
+  if (!options.mesh_in_child) {
+    callbacks.report_progress(step, 0.0);
+    gmsh::model::mesh::generate(3);
+    callbacks.report_progress(step, 1.0);
+    const std::string err = first_error(session.take_messages());
+    return err.empty() ? err : "gmsh meshing failed: " + err;
+  }
+  session.take_messages();
+  auto meshed = generate_mesh_in_child({step, expected_tets}, callbacks);
+  if (!meshed) return meshed.error().message;
+  const std::string err = first_error(meshed->messages);
+  return err.empty() ? err : "gmsh meshing failed: " + err;
+}
+
 // Meshes the part again, in the current gmsh model, when walls under 2 edge lengths thick cover
 // over kThinWallWarnFraction of its boundary: a third of their thickness across them, graded to
 // `size` away from them. Not when the estimate of the tets it adds is over thin_wall_max_growth
@@ -489,7 +510,8 @@ struct ThinWallRemesh {
   std::string message;
 };
 
-ThinWallRemesh remesh_thin_walls(const TetMesh& mesh, double size, const GmshLoadOptions& options, const Callbacks& callbacks) {
+ThinWallRemesh remesh_thin_walls(const TetMesh& mesh, double size, const GmshLoadOptions& options, const Callbacks& callbacks,
+                                 GmshSession& session) {
   ThinWallRemesh out;
   const WallThickness walls = measure_wall_thickness(mesh);
   if (!walls.fewest || !(walls.thin_area_fraction > kThinWallWarnFraction)) return out;
@@ -503,12 +525,12 @@ ThinWallRemesh remesh_thin_walls(const TetMesh& mesh, double size, const GmshLoa
         100 * walls.thin_area_fraction, field.estimated_extra_tets(), tets, field.smallest());
     return out;
   }
-  callbacks.report_progress("mesh thin walls", 0.0);
   gmsh::model::mesh::clear();
   gmsh::option::setNumber("Mesh.MeshSizeMin", field.smallest());
   gmsh::model::mesh::setSizeCallback([&field](int, int, double x, double y, double z) { return field.size_at({x, y, z}); });
+  std::string err;
   try {
-    gmsh::model::mesh::generate(3);
+    err = generate_3d(options, tets + field.estimated_extra_tets(), "mesh thin walls", callbacks, session);
   } catch (...) {
     gmsh::model::mesh::setSizeCallback(nullptr);
     gmsh::option::setNumber("Mesh.MeshSizeMin", size);
@@ -516,7 +538,7 @@ ThinWallRemesh remesh_thin_walls(const TetMesh& mesh, double size, const GmshLoa
   }
   gmsh::model::mesh::setSizeCallback(nullptr);
   gmsh::option::setNumber("Mesh.MeshSizeMin", size);
-  callbacks.report_progress("mesh thin walls", 1.0);
+  if (!err.empty()) throw std::runtime_error(err);
   out.remeshed = true;
   out.smallest_size = field.smallest();
   out.message = fmt::format(
@@ -795,7 +817,7 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
     if (volumes.empty()) return fail("the file holds no volume");
 
     if (cad) {
-      double size = 0;
+      double size = 0, part_volume = 0;
       {
         double volume = 0;
         try {
@@ -811,6 +833,7 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
           gmsh::model::getBoundingBox(-1, -1, x0, y0, z0, x1, y1, z1);
           volume = (x1 - x0) * (y1 - y0) * (z1 - z0);
         }
+        part_volume = volume;
         const std::size_t target = options.target_tets.value_or(options.default_target_tets);
         size = options.size ? *options.size : size_for_target_tets(volume, target);
         // A thin part: a size from its volume puts far more triangles on its surfaces than the tets
@@ -841,14 +864,14 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
       if (entity_tags(3).empty()) return fail("the file holds no volume after healing");
       gmsh::model::mesh::clear();
       set_meshing_options(options, size);
-      callbacks.report_progress("mesh", 0.0);
       const auto mesh_start = Clock::now();
       // One generate(3): meshing by dimension (generate(1), (2), (3)) would report progress but
       // gives another mesh (S7 at 30k: 31023 tets instead of 31031), which the journals' counts pin.
-      gmsh::model::mesh::generate(3);
+      // In a child process it reports progress from gmsh's lines and a cancel stops it.
+      if (auto err = generate_3d(options, 4.7 * part_volume / (size * size * size), "mesh", callbacks, *session);
+          !err.empty())
+        return fail(err);
       model.info.mesh_seconds = seconds_since(mesh_start);
-      callbacks.report_progress("mesh", 1.0);
-      if (auto err = first_error(session->take_messages()); !err.empty()) return fail("gmsh meshing failed: " + err);
       run.algorithm3d = options.algorithm3d;
       run.threads = options.threads;
       run.size = size;
@@ -886,7 +909,7 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
     auto built = build_tet_mesh(extracted->points, extracted->tets, options.mesh);
     if (!built) return fail(built.error().message);
     if (cad && options.refine_thin_walls) {
-      const ThinWallRemesh remesh = remesh_thin_walls(built->mesh, run.size, options, callbacks);
+      const ThinWallRemesh remesh = remesh_thin_walls(built->mesh, run.size, options, callbacks, *session);
       if (!remesh.message.empty()) {
         model.info.warnings.push_back(remesh.message);
         callbacks.message(LogLevel::warning, remesh.message);

@@ -44,6 +44,9 @@ struct GmshLoadOptions {
   // tets asked for (then it warns). The tet count then exceeds the one asked for.
   bool refine_thin_walls = true;
   double thin_wall_max_growth = 4.0;
+  // CAD only: gmsh's meshing runs in a child process (io/gmsh_generate_child.h), which reports
+  // progress and stops at a cancel; off, it runs here (the same mesh, neither of those).
+  bool mesh_in_child = true;
   // Discrete fallback for a .msh without boundary triangles.
   double feature_angle_deg = 30.0;
   // A .geo may run shell commands, read and write files: refused unless trusted (geo_safety.h).

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 
+#include "dualblock/io/gmsh_generate_child.h"
 #include "dualblock/io/load_model.h"
 #include "dualblock/session/report.h"
 #include "support/temp_dir.h"
@@ -226,4 +227,64 @@ TEST(CadLoad, AThinPartGetsASizeItsSurfacesCanTake) {
   EXPECT_NE(model->info.warnings[0].find("the size is raised to 0.152"), std::string::npos) << model->info.warnings[0];
   // 20 triangles per tet asked for, at most, on the surfaces (200 units^2).
   EXPECT_LE(model->mesh.num_boundary_faces(), 25000u);
+}
+
+// gmsh meshes in a child process: the same mesh as in this one, progress from gmsh's lines, and a
+// cancel (a progress callback that throws) stops it at once.
+TEST(CadLoad, MeshingInAChildGivesTheSameMeshWithProgressAndStopsAtACancel) {
+  dualblock::testing::TempDir dir;
+  const auto geo = dir.write("holed.geo", "SetFactory(\"OpenCASCADE\");\nBox(1) = {0, 0, 0, 40, 30, 20};\n"
+                                          "Cylinder(2) = {20, 15, -1, 0, 0, 22, 6};\n"
+                                          "BooleanDifference{ Volume{1}; Delete; }{ Volume{2}; Delete; }\n");
+  LoadOptions options;
+  options.target_tets = 20000;
+  std::vector<double> fractions;
+  Callbacks callbacks;
+  callbacks.progress = [&](const std::string& step, double f) {
+    if (step == "mesh") fractions.push_back(f);
+  };
+  auto child = load_model(geo, options, callbacks);
+  ASSERT_TRUE(child.ok()) << child.error().message;
+  options.mesh_in_child = false;
+  auto here = load_model(geo, options);
+  ASSERT_TRUE(here.ok()) << here.error().message;
+  ASSERT_EQ(child->mesh.num_vertices(), here->mesh.num_vertices());
+  ASSERT_EQ(child->mesh.num_tets(), here->mesh.num_tets());
+  for (std::size_t v = 0; v < here->mesh.num_vertices(); ++v)
+    ASSERT_EQ(child->mesh.point(VertexId(v)), here->mesh.point(VertexId(v))) << v;
+  for (std::size_t t = 0; t < here->mesh.num_tets(); ++t)
+    ASSERT_EQ(child->mesh.tet_vertices(TetId(t)), here->mesh.tet_vertices(TetId(t))) << t;
+  EXPECT_EQ(child->geometry.surfaces.size(), here->geometry.surfaces.size());
+  EXPECT_EQ(child->geometry.face_surface, here->geometry.face_surface);
+  ASSERT_GE(fractions.size(), 2u);
+  EXPECT_EQ(fractions.front(), 0.0);
+  EXPECT_EQ(fractions.back(), 1.0);
+  EXPECT_TRUE(std::is_sorted(fractions.begin(), fractions.end()));
+  // Cancelled once the surfaces are meshed: an error, no model.
+  options.mesh_in_child = true;
+  options.target_tets = 400000;
+  struct Cancelled {};
+  Callbacks cancel;
+  cancel.progress = [](const std::string& step, double f) {
+    if (step == "mesh" && f >= 0.3) throw Cancelled{};
+  };
+  auto stopped = load_model(geo, options, cancel);
+  ASSERT_FALSE(stopped.ok());
+}
+
+TEST(CadLoad, GmshLinesGiveIncreasingMeshingProgress) {
+  std::size_t surface_nodes = 0;
+  double f = 0;
+  f = generate_progress_from_line("Info    : Meshing 1D...", f, 5100, surface_nodes);
+  EXPECT_EQ(f, 0.0);
+  f = generate_progress_from_line("Info    : [ 50%] Meshing surface 3 (Plane, Frontal-Delaunay)", f, 5100, surface_nodes);
+  EXPECT_DOUBLE_EQ(f, 0.16);
+  EXPECT_LT(generate_progress_from_line("Info    : Done meshing 2D (Wall 1s, CPU 1s)", f, 5100, surface_nodes), 0);
+  f = generate_progress_from_line("Info    : Tetrahedrizing 400 nodes...", f, 5100, surface_nodes);
+  EXPECT_EQ(surface_nodes, 400u);
+  f = generate_progress_from_line("Info    : It. 300 - 300 nodes created - worst tet radius 2.6 (nodes removed 0 0)", f,
+                                  5100, surface_nodes);
+  EXPECT_DOUBLE_EQ(f, 0.45 + 0.40 * 0.5);
+  // A line of an earlier stage never moves it back.
+  EXPECT_DOUBLE_EQ(generate_progress_from_line("Info    : Meshing 2D...", f, 5100, surface_nodes), f);
 }

@@ -7,6 +7,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <random>
 #include <thread>
@@ -330,6 +331,35 @@ TEST(ServerRobust, ACancelStopsAGeoParse) {
   EXPECT_FALSE(state["model"]);
   EXPECT_EQ(state["journal_length"], 0);
   EXPECT_EQ(json::parse(get(api, "/api/progress").body)["busy"], false);
+}
+
+// gmsh meshes in a child process: a cancel during the 3D meshing of a million tets stops it at once
+// (meshing would take minutes) and the load fails as cancelled.
+TEST(ServerRobust, ACancelStopsMeshing) {
+  TempDir dir;
+  dir.write("cube.geo", kCube);
+  std::atomic<double> meshed{0};
+  ApiOptions options{dir.path()};
+  options.session.callbacks.progress = [&](const std::string& step, double fraction) {
+    if (step == "mesh") meshed = fraction;
+  };
+  Api api(options);
+  ApiResponse slow;
+  const auto start = Clock::now();
+  std::thread worker([&] { slow = post(api, "/api/load", {{"path", "cube.geo"}, {"tets", 1000000}}); });
+  while (meshed < 0.3 && seconds_since(start) < 60) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_GE(meshed.load(), 0.3);  // the child is in the 3D meshing
+  const auto cancel = post(api, "/api/cancel");
+  worker.join();
+  EXPECT_EQ(cancel.status, 200) << cancel.body;
+  EXPECT_LT(seconds_since(start), 60.0);
+  EXPECT_EQ(slow.status, 409) << slow.body;
+  EXPECT_TRUE(contains(error_of(slow), "cancelled")) << slow.body;
+  EXPECT_EQ(json::parse(slow.body)["cancelled"], true) << slow.body;
+  const json state = json::parse(get(api, "/api/state").body);
+  EXPECT_FALSE(state["model"]);
+  EXPECT_EQ(json::parse(get(api, "/api/progress").body)["busy"], false);
+  EXPECT_EQ(post(api, "/api/load", {{"path", "cube.geo"}, {"tets", 1000}}).status, 200);  // and the next one runs
 }
 
 // ---------- over HTTP ----------
