@@ -37,6 +37,7 @@ struct Config {
   const char* name;
   int algorithm3d;
   int threads;
+  bool in_child = true;  // gmsh meshes in a child process (progress, cancel) or in this one
 };
 
 }  // namespace
@@ -49,7 +50,7 @@ int main(int argc, char** argv) {
     targets.clear();
     for (int i = 2; i < argc; ++i) targets.push_back(std::stoul(argv[i]));
   }
-  const std::vector<Config> configs = {{"delaunay", 1, 1}, {"hxt", 10, 1}, {"hxt", 10, 2}};
+  const std::vector<Config> configs = {{"delaunay", 1, 1}, {"del-here", 1, 1, false}, {"hxt", 10, 1}, {"hxt", 10, 2}};
   std::printf("model: %s\n", model.c_str());
   std::printf("%8s %-9s %3s %8s %7s %7s %7s %7s %8s %6s %s\n", "target", "algo", "thr", "tets", "read_s", "gmsh_s", "ours_s",
               "frame_s", "pick_s", "ovh", "mesh hash, same when run again");
@@ -59,6 +60,7 @@ int main(int argc, char** argv) {
       options.target_tets = target;
       options.algorithm3d = config.algorithm3d;
       options.threads = config.threads;
+      options.mesh_in_child = config.in_child;
       auto loaded = load_model(model, options);
       if (!loaded) {
         std::fprintf(stderr, "error: %s\n", loaded.error().message.c_str());
