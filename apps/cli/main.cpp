@@ -59,6 +59,7 @@ Callbacks make_callbacks(bool quiet) {
   };
   struct State {
     std::string step;
+    bool finished = false;  // the step reached 100%: its next report starts it again (serve's second load)
     std::chrono::steady_clock::time_point step_start, last_line;
   };
   auto state = std::make_shared<State>();
@@ -66,13 +67,14 @@ Callbacks make_callbacks(bool quiet) {
     const auto now = std::chrono::steady_clock::now();
     // Steps named "hex: faces", "hex: blocks" are parts of one step ("hex").
     const std::string group = step.substr(0, step.find(':'));
-    if (group != state->step) {
+    if (group != state->step || state->finished) {
       state->step = group;
       state->step_start = now;
       state->last_line = now - std::chrono::seconds(10);
     }
     const double elapsed = std::chrono::duration<double>(now - state->step_start).count();
     const bool done = fraction >= 1;
+    state->finished = done;
     // Quick steps (a sheet, a check) leave no line behind; the long ones always do.
     const bool long_step = group == "mesh" || group == "frame" || group == "hex" || elapsed >= 1.0;
     if (tty && done && !long_step) {
@@ -89,7 +91,9 @@ Callbacks make_callbacks(bool quiet) {
         bar = std::string(filled, '#') + std::string(kWidth - filled, '.');
       }
       const std::string pct = fraction < 0 ? std::string("   ") : fmt::format("{:3.0f}", 100 * std::min(fraction, 1.0));
-      std::cerr << fmt::format("\r{:<8} [{}] {}% {:6.1f} s  {:<16}", group, bar, pct, elapsed, step) << (done ? "\n" : "")
+      // The part of the step ("faces" of "hex: faces"), not the step again.
+      const std::string part = step == group ? std::string() : step.substr(std::min(step.size(), group.size() + 2));
+      std::cerr << fmt::format("\r{:<8} [{}] {}% {:6.1f} s  {:<16}", group, bar, pct, elapsed, part) << (done ? "\n" : "")
                 << std::flush;
     } else if ((done && long_step) || (!done && now - state->last_line >= std::chrono::seconds(1) &&
                                         (long_step || elapsed > 0))) {

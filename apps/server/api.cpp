@@ -233,7 +233,10 @@ ApiResponse Api::run_command(json command) {
     return json_response(body, status_for(ok.error()));
   }
   // changed: false for a command whose inputs did not change (a second check): its results stay.
-  return json_response({{"ok", true}, {"command", command}, {"changed", session_->changed()}, {"seconds", seconds}, {"state", state}});
+  json body = {{"ok", true}, {"command", command}, {"changed", session_->changed()}, {"seconds", seconds}, {"state", state}};
+  // A cancel that came after the command's last progress step: it is done, and says so.
+  if (cancelled) body["cancel_too_late"] = true;
+  return json_response(body);
 }
 
 json Api::state_locked() {

@@ -888,6 +888,8 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
     }
     model.info.gmsh = run;
 
+    // The steps after meshing take seconds at 350k tets: each report is a point where a cancel stops.
+    callbacks.report_progress("load: tets", -1);
     auto extracted = extract_mesh(file);
     if (!extracted) return fail(extracted.error().message.substr(file.size() + 2));
     TetShapeSummary shapes = summarise_tet_shapes(extracted->points, extracted->tets, options.mesh.flat_shape);
@@ -909,6 +911,7 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
     auto built = build_tet_mesh(extracted->points, extracted->tets, options.mesh);
     if (!built) return fail(built.error().message);
     if (cad && options.refine_thin_walls) {
+      callbacks.report_progress("load: walls", -1);
       const ThinWallRemesh remesh = remesh_thin_walls(built->mesh, run.size, options, callbacks, *session);
       if (!remesh.message.empty()) {
         model.info.warnings.push_back(remesh.message);
@@ -945,6 +948,7 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
       if (!geometry) return fail(geometry.error().message);
       model.geometry = std::move(*geometry);
     } else {
+      callbacks.report_progress("load: surfaces", -1);
       auto geometry = classify_on_entities(file, model.mesh, *extracted, options);
       if (!geometry) return fail(geometry.error().message.substr(file.size() + 2));
       model.geometry = std::move(*geometry);
@@ -972,7 +976,11 @@ Expected<Model> load_with_gmsh(const std::filesystem::path& path, const GmshLoad
     }
   }
   lock.unlock();
-  if (keep_gmsh_model) tag_features(model.mesh, model.geometry, options.features);
+  if (keep_gmsh_model) {
+    callbacks.report_progress("load: curves", -1);
+    tag_features(model.mesh, model.geometry, options.features);
+  }
+  callbacks.report_progress("load", 1);
   model.info.load_seconds = seconds_since(start);
   return model;
 }

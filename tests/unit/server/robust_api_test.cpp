@@ -362,6 +362,25 @@ TEST(ServerRobust, ACancelStopsMeshing) {
   EXPECT_EQ(post(api, "/api/load", {{"path", "cube.geo"}, {"tets", 1000}}).status, 200);  // and the next one runs
 }
 
+// A cancel after a command's last progress step comes too late: the command's answer says so.
+TEST(ServerRobust, ACancelAfterTheLastStepIsTooLate) {
+  TempDir dir;
+  dir.write("cube.geo", kCube);
+  Api* running = nullptr;
+  int cancel_status = 0;
+  ApiOptions options{dir.path()};
+  options.session.callbacks.progress = [&](const std::string& step, double fraction) {
+    if (step == "load" && fraction >= 1 && running) cancel_status = post(*running, "/api/cancel").status;
+  };
+  Api api(options);
+  running = &api;
+  const auto load = post(api, "/api/load", {{"path", "cube.geo"}, {"tets", 1000}});
+  EXPECT_EQ(cancel_status, 200);
+  EXPECT_EQ(load.status, 200) << load.body;
+  EXPECT_EQ(json::parse(load.body)["cancel_too_late"], true) << load.body;
+  EXPECT_TRUE(json::parse(get(api, "/api/state").body)["model"]);
+}
+
 // ---------- over HTTP ----------
 
 struct Served {
