@@ -11,6 +11,7 @@ import { hiddenSheets, sheetColour, sheetMeshes, syncSheets } from './sheets.js'
 import { accept, boundaryCommand, chooseAxis, chooseWorldAxis, chooseBoundary, choosePlane, clearPick, clearPreview, discard, pick, pickAt, pickHint, preview, previewSheet, raycaster, scanAxis, screenRay, surfaceHit } from './picking.js';
 import { keepBoxes, showHistory, updateButtons, updateLegend } from './panels.js';
 import { addSurfaceAt, hoverAt, resetEntities, showCurveIds, showVertexIds } from './entities.js';
+import { applySuggestion, runAuto, showSuggestions, suggest } from './suggestions.js';
 import './style.css';
 
 THREE.BufferGeometry.prototype.computeBoundsTree = computeBoundsTree;
@@ -72,6 +73,7 @@ async function applyState(s) {
   }
   if (!s.preview && preview) clearPreview();
   showHistory(s.history);
+  showSuggestions(s.model ? r : null);
   for (const name of Object.keys(layers)) if (name !== 'boundary') layers[name].visible = layerVisible(name);
   layers.boundary.visible = layerVisible('boundary') && !(zoneData && layerVisible('zones'));
   updateButtons();
@@ -173,6 +175,8 @@ $('blocks').addEventListener('click', () => stageCommand('/api/blocks', {}, 'blo
 $('cancel').addEventListener('click', async () => {
   try { await postJson('/api/cancel'); setStatus('cancelling…'); } catch (e) { showMessage(e.message); }
 });
+$('suggest').addEventListener('click', suggest);
+$('auto').addEventListener('click', runAuto);
 $('explode').addEventListener('input', buildBlocks);
 $('hex').addEventListener('click', runHex);
 $('export').addEventListener('click', runExport);
@@ -209,6 +213,7 @@ window.addEventListener('keydown', (e) => {
   else if (e.key === 'p' || e.key === 'P') choosePlane();
   else if (e.key === 'Enter') { e.preventDefault(); accept(); }  // not also a click on the focused button
   else if (e.key === 'f' || e.key === 'F') fit();
+  else if (e.key === 'g' || e.key === 'G') suggest();
   else if (e.key === 'o' || e.key === 'O') { $('ortho').checked = !$('ortho').checked; setOrthographic($('ortho').checked); }
   else if (e.key === 'c' || e.key === 'C') {
     // Off if any plane is on, else the z plane.
@@ -227,6 +232,7 @@ function enterInBox(box) {
   box.blur();
   if (box.id === 'load-path') loadPath();
   else if (box.id === 'export-path') runExport();
+  else if (box.id === 'auto-limit') runAuto();
   else if (boundaryBoxes.includes(box.id) && pick && keyOf(boundaryCommand(pick.surfacePoint)) !== keyOf(preview?.command)) chooseBoundary();
   else if (boundaryBoxes.includes(box.id) && preview) { showMessage('Enter: the preview is accepted (the box was left)', true); accept(); }
   else if (preview) showMessage('Enter left the box; the sheet preview is still pending: Enter again accepts it, Esc discards it', true);
@@ -267,6 +273,7 @@ Object.defineProperties(app, Object.getOwnPropertyDescriptors({
   lookFrom: (position, target) => { camera.position.set(...position); controls.target.set(...target); controls.update(); requestRender(); },
   pickLabels: () => pickGroup.children.filter((o) => o.userData.label).map((o) => o.userData.label),
   runCommand: (path, body) => command(path, body),
+  applySuggestion: (rank) => applySuggestion(state.report.suggestions.list[rank - 1]),
   progressText: (p) => progressText(p),
   // Looks at the part from direction `dir` (world), as a standard view does.
   viewFrom: (dir) => viewFrom(new THREE.Vector3(...dir)),

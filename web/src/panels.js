@@ -41,6 +41,9 @@ export function updateButtons() {
   $('blocks').disabled = busy || !has('frames');
   $('hex').disabled = busy || !has('blocks');
   $('export').disabled = busy || !has('model');
+  $('suggest').disabled = busy || !has('frames');
+  $('auto').disabled = busy || !has('frames');
+  for (const b of document.querySelectorAll('#suggestions button')) b.disabled = busy;
   for (const b of document.querySelectorAll('button.axis')) {
     b.disabled = busy || !pick?.axes;
     const k = Number(b.dataset.axis);
