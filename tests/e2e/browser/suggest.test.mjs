@@ -8,7 +8,7 @@ import { openUi } from './harness.mjs';
 let ui, page, idle;
 
 before(async () => {
-  ui = await openUi('ui-suggest', ['tests/data/models/cube.geo']);
+  ui = await openUi('ui-suggest', ['tests/data/models/cube.geo', '../shared/models/hexme/s15o_cylinder.stp']);
   ({ page, idle } = ui);
 });
 
@@ -42,6 +42,12 @@ test('cube: suggest, apply, undo, auto', async () => {
   assert.match(await rows.first().locator('.what').textContent(), /^field sheet ⟂ [xyz] \(\d+\.\d°\) at [xyz] = /);
   assert.match(await rows.first().locator('.trial').textContent(), /^trial: closed, [\d,]+ tets → \d+ violations?, score /);
   assert.match(await page.textContent('#suggest-info'), new RegExp(`^${list.length} suggestions? for 0 sheets`));
+  // Preview shows the sheet without running it; Esc lets it go.
+  await rows.first().locator('button.show').click();
+  await page.waitForFunction(() => window.dualblock.preview !== null, null, { timeout: 30000 });
+  assert.deepEqual(await app(() => window.dualblock.preview.command.at), list[0].command.at);
+  await page.keyboard.press('Escape');
+  await page.waitForFunction(() => window.dualblock.preview === null, null, { timeout: 10000 });
   await page.locator('section:has(#suggestions)').screenshot({ path: path.join(ui.shots, '1-suggestions.png') });
 
   const before = await serverState();
@@ -80,4 +86,56 @@ test('cube: suggest, apply, undo, auto', async () => {
   assert.equal(s.blocks, true);
   assert.equal(await rows.count(), 0);
   await page.locator('section:has(#suggestions)').screenshot({ path: path.join(ui.shots, '2-auto.png') });
+});
+
+// A stopped sheet: its suggestion with snap replaces it (remove first, then the sheet: two undo steps).
+test('cylinder: a suggestion that replaces a stopped sheet', async () => {
+  await app(() => window.dualblock.runCommand('/api/load', { path: 's15o_cylinder.stp', tets: 5000 }));
+  await app(() => window.dualblock.runCommand('/api/frame', { tau: 16 }));
+  await app(() => window.dualblock.runCommand('/api/accept', { cmd: 'sheet', at: [0.1, 1, 15], dir: [0, 1, 0] }));
+  await idle();
+  const stopped = await app(() => window.dualblock.state.report.sheets[0]);
+  assert.equal(stopped.status, 'stopped');
+  await page.click('#suggest');
+  await page.waitForFunction(() => window.dualblock.state.report.suggestions !== undefined, null, { timeout: 60000 });
+  await idle();
+  const list = await app(() => window.dualblock.state.report.suggestions.list);
+  const k = list.findIndex((x) => x.replaces === stopped.id);
+  assert.ok(k >= 0, JSON.stringify(list.map((x) => x.reason)));
+  const row = page.locator('#suggestions li').nth(k);
+  assert.match(await row.locator('.what').textContent(), new RegExp(`^remove #${stopped.id}, then field sheet .*, snap `));
+  const before = await serverState();
+  await row.locator('button.apply').click();
+  await page.waitForFunction((id) => window.dualblock.state.report.sheets?.length === 1 && window.dualblock.state.report.sheets[0].id !== id, stopped.id, { timeout: 60000 });
+  await idle();
+  const after = await serverState();
+  assert.equal(after.journal_length, before.journal_length + 2);
+  assert.deepEqual(after.history.undo.slice(-2).map((h) => h.command.cmd), ['remove_sheet', 'sheet']);
+  assert.equal(after.history.undo.at(-1).command.snap, list[k].command.snap);
+  await page.click('#undo');
+  await page.waitForFunction(() => (window.dualblock.state.report.sheets?.length ?? 0) === 0, null, { timeout: 60000 });
+  await idle();
+  await page.click('#undo');
+  await page.waitForFunction((id) => window.dualblock.state.report.sheets?.[0]?.id === id, stopped.id, { timeout: 60000 });
+  await idle();
+});
+
+// Auto on the demo part runs to its time limit: Cancel stops it and the session stays as it was.
+test('demo: Cancel stops auto', async () => {
+  await app(() => window.dualblock.runCommand('/api/load_demo', { tets: 8000 }));
+  await app(() => window.dualblock.runCommand('/api/frame', {}));
+  await idle();
+  const before = await serverState();
+  await page.fill('#auto-limit', '300');
+  await page.click('#auto');
+  await page.waitForFunction(() => /^auto/.test(document.getElementById('status-text').textContent) && window.dualblock.busy, null, { timeout: 30000 });
+  await page.waitForTimeout(1500);
+  await page.click('#cancel');
+  await idle();
+  const after = await serverState();
+  assert.equal(after.journal_length, before.journal_length);
+  assert.equal(after.report.auto, undefined);
+  assert.equal(after.report.sheets?.length ?? 0, 0);
+  assert.equal(await page.textContent('#auto-info'), '');
+  assert.match(await app(() => window.dualblock.lastError), /cancel/i);
 });
