@@ -282,8 +282,8 @@ Object.defineProperties(app, Object.getOwnPropertyDescriptors({
     const names = [];
     if (!clip.on) return names;
     scene.traverse((o) => {
-      // The section is the cut itself; markers say where a violation is, wherever it is.
-      if (!o.material || !o.visible || o.parent === markerGroup || o.parent === sectionGroup) return;
+      // The section is the cut itself; markers say where a violation (or a suggestion's pick) is, wherever it is.
+      if (!o.material || !o.visible || o.parent === markerGroup || o.parent === sectionGroup || o.parent?.name === 'suggestion') return;
       if (!(o.material.clippingPlanes?.length > 0)) names.push(o.parent?.name || o.type);
     });
     return names;

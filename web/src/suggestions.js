@@ -2,9 +2,22 @@
 // blocks (the server keeps the list in the report while the sheets are the ones it was made for, so
 // the panel shows whatever the last state says); each row's Apply runs one through the session's
 // commands (undo, busy, errors as for any other). `auto` blocks the part with no picks.
+import * as THREE from 'three';
 import { $, app, busy, command, showMessage } from './session.js';
-import { flyTo, model } from './scene.js';
+import { disposeGroup, flyTo, model, requestRender, scene } from './scene.js';
 import { previewSheet } from './picking.js';
+import { marker } from './zones.js';
+
+// Hovering a row marks its pick on the part (no trace: Preview traces it).
+const hoverGroup = new THREE.Group();
+hoverGroup.name = 'suggestion';
+scene.add(hoverGroup);
+function markRow(s) {
+  disposeGroup(hoverGroup);
+  app.suggestionHover = s?.rank ?? null;
+  if (s?.command.at) hoverGroup.add(marker(s.command.at, 0xc000c0, 14));
+  requestRender();
+}
 
 const num = (v) => Number(v).toPrecision(4);
 const point = (p) => `(${p.map(num).join(', ')})`;
@@ -85,6 +98,8 @@ function row(s) {
     li.querySelector('.acts').prepend(show);
   }
   li.querySelector('.apply').addEventListener('click', () => applySuggestion(s));
+  li.addEventListener('mouseenter', () => markRow(s));
+  li.addEventListener('mouseleave', () => markRow(null));
   li.querySelector('.name').addEventListener('click', () => {
     if (s.command.at) { flyTo(s.command.at, model ? model.diag * 0.6 : 1); app.flewTo = s.command.at; }
   });
@@ -99,6 +114,7 @@ export function showSuggestions(report) {
   if (key !== ul.dataset.key) {
     ul.dataset.key = key;
     ul.innerHTML = '';
+    markRow(null);
     for (const s of sug?.list ?? []) ul.appendChild(row(s));
   }
   const info = $('suggest-info');

@@ -42,6 +42,9 @@ test('cube: suggest, apply, undo, auto', async () => {
   assert.match(await rows.first().locator('.what').textContent(), /^field sheet ⟂ [xyz] \(\d+\.\d°\) at [xyz] = /);
   assert.match(await rows.first().locator('.trial').textContent(), /^trial: closed, [\d,]+ tets → \d+ violations?, score /);
   assert.match(await page.textContent('#suggest-info'), new RegExp(`^${list.length} suggestions? for 0 sheets`));
+  // Hover marks the row's pick; Preview shows the sheet without running it; Esc lets it go.
+  await rows.nth(1).hover();
+  assert.equal(await app(() => window.dualblock.suggestionHover), 2);
   // Preview shows the sheet without running it; Esc lets it go.
   await rows.first().locator('button.show').click();
   await page.waitForFunction(() => window.dualblock.preview !== null, null, { timeout: 30000 });
