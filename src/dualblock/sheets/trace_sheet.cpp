@@ -99,6 +99,7 @@ namespace {
 
 using Quat = Eigen::Quaterniond;
 
+
 struct Cut {
   EdgeId edge;
   std::uint32_t layer = 0;
@@ -233,6 +234,7 @@ class Engine {
 
   void add_stop(SheetStop::Reason reason, TetId t, std::uint32_t entity, const std::string& message) {
     tet_flags_[t.index()] |= kStopped;
+    if (reason != SheetStop::Reason::boundary_layer_end) stopped_ = true;
     for (SheetStop& s : stops_) {
       if (s.reason == reason && s.singular_entity == entity) {
         ++s.tets;
@@ -303,6 +305,8 @@ class Engine {
   std::size_t snapped_ = 0;
   std::size_t traces_ = 0, steps_ = 0, fallbacks_ = 0;
   std::size_t waves_ = 0;
+  bool stopped_ = false;  // a stop that makes the sheet stopped was met
+  bool partial_ = false;  // the loop ended there (end_at_first_stop)
   Vec3 start_normal_{};
   bool fixed_normal_ = false;  // plane sheets: every cut and piece carries the plane's normal
   Vec3 start_direction_{};
@@ -516,10 +520,10 @@ void Engine::cut_tet(TetId t, std::uint32_t layer, std::uint32_t src, bool plane
   std::array<EdgeId, 6> edges;
   std::array<std::uint32_t, 6> ec;
   for (int e = 0; e < 6; ++e) edges[e] = mesh_.tet_edge(t, e), ec[e] = find_cut(edges[e], layer);
-  std::array<Quat, 4> q;
-  if (!plane_mode) {
+  std::array<Quat, 4> q;  // only the face traces read them (not a boundary sheet's level set)
+  if (!plane_mode && !layer_) {
     q[0] = field_.rotations[v[0].index()];
-    for (int i = 1; i < 4; ++i) q[i] = closest_image(q[0], field_.rotations[v[i].index()]).image;
+    for (int i = 1; i < 4; ++i) q[i] = matched_image(q[0], field_.rotations[v[i].index()]);
   }
   const Vec3 n_src = cuts_[src].normal, p_src = cuts_[src].point;
   std::vector<std::uint32_t>& created = created_scratch_;
@@ -737,9 +741,13 @@ DualSheet Engine::run(const StartSpec& start) {
                   current.end());
     for (const Candidate& c : current) process(c, wave);
     ++wave;
+    if (opt_.end_at_first_stop && stopped_ && !next_.empty()) {
+      partial_ = true;
+      next_.clear();
+    }
   }
   waves_ = wave;
-  check_closure();
+  if (!partial_) check_closure();
   return output(start);
 }
 
@@ -755,6 +763,7 @@ DualSheet Engine::output(const StartSpec& start) {
   sheet.start_axes = start_axes_;
   sheet.warnings = std::move(warnings_);
   sheet.waves = waves_;
+  sheet.partial = partial_;
   sheet.layers = num_layers_;
   sheet.filtered_cuts = filtered_;
   sheet.snapped_cuts = snapped_;
@@ -762,13 +771,14 @@ DualSheet Engine::output(const StartSpec& start) {
   sheet.trace_steps = steps_;
   sheet.trace_fallbacks = fallbacks_;
   // Cuts sorted by (edge, creation order); aliases map to their original.
-  std::vector<std::uint32_t> order;
-  order.reserve(cuts_.size());
+  // Sorted as packed (key << 32 | index) integers: no indirection in the comparisons.
+  std::vector<std::uint64_t> keys;
+  keys.reserve(cuts_.size());
   for (std::uint32_t i = 0; i < cuts_.size(); ++i)
-    if (cuts_[i].alias_of == kNone) order.push_back(i);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return cuts_[a].edge != cuts_[b].edge ? cuts_[a].edge < cuts_[b].edge : a < b;
-  });
+    if (cuts_[i].alias_of == kNone) keys.push_back(std::uint64_t{cuts_[i].edge.value} << 32 | i);
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::uint32_t> order(keys.size());
+  for (std::size_t k = 0; k < keys.size(); ++k) order[k] = static_cast<std::uint32_t>(keys[k]);
   std::vector<std::uint32_t> out_index(cuts_.size(), kNone);
   sheet.cuts.reserve(order.size());
   for (std::uint32_t k = 0; k < order.size(); ++k) {
@@ -779,12 +789,12 @@ DualSheet Engine::output(const StartSpec& start) {
   }
   for (std::uint32_t i = 0; i < cuts_.size(); ++i)
     if (cuts_[i].alias_of != kNone) out_index[i] = out_index[cuts_[i].alias_of];
-  std::vector<std::uint32_t> porder(pieces_.size());
-  std::iota(porder.begin(), porder.end(), 0u);
-  std::sort(porder.begin(), porder.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return pieces_[a].tet != pieces_[b].tet ? pieces_[a].tet < pieces_[b].tet
-                                            : pieces_[a].index_in_tet < pieces_[b].index_in_tet;
-  });
+  // (tet, index in tet) is unique: a tet's pieces are numbered 0, 1, ... in creation order.
+  keys.clear();
+  for (std::uint32_t i = 0; i < pieces_.size(); ++i) keys.push_back(std::uint64_t{pieces_[i].tet.value} << 32 | i);
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::uint32_t> porder(keys.size());
+  for (std::size_t k = 0; k < keys.size(); ++k) porder[k] = static_cast<std::uint32_t>(keys[k]);
   std::vector<std::uint8_t> signs;
   signs.reserve(porder.size());
   sheet.pieces.reserve(porder.size());
