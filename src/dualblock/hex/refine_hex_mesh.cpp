@@ -148,8 +148,7 @@ Status refine_from_coarse(const HexMesh& coarse, const BoundaryProjector& projec
     for (std::uint32_t v : fine.blocks[b].nodes)
       if (owner[v] == UINT32_MAX) owner[v] = b;
   std::vector<Vec3> d(fine.points.size(), Vec3{0, 0, 0});  // placed minus interpolated
-  std::atomic<bool> failed{false};
-  std::atomic<std::uint32_t> failed_node{0};
+  std::atomic<std::uint32_t> failed_node{UINT32_MAX};
   // Level: how many grid coordinates lie strictly inside the block (0 corner, 1 edge, 2 face, 3 interior).
   // Level 0 places the interpolation; then each level projects and carries the displacement inward.
   for (int level = 0; level <= 3; ++level) {
@@ -192,18 +191,19 @@ Status refine_from_coarse(const HexMesh& coarse, const BoundaryProjector& projec
                       if (coarse_inside == level && cc.dim == on.dim) near.add(cc.id);
                     }
                 if (!project_on_nearest(projector, on.dim, near, p, fine.point_on[v])) {
-                  failed = true, failed_node = v;
+                  // The lowest such node, whichever thread finds it.
+                  std::uint32_t seen = failed_node.load();
+                  while (v < seen && !failed_node.compare_exchange_weak(seen, v)) {
+                  }
                   continue;
                 }
-              } else if (on.dim == 0) {
-                p = projector.geometry().vertices[on.id].position;
-              }
+              }  // a node on a vertex is a block corner: the coarse mesh's, which nothing moved
               fine.points[v] = p;
               d[v] = p - x;
             }
       });
     });
-    if (failed)
+    if (failed_node != UINT32_MAX)
       return input_error(fmt::format("hex refinement: node {} cannot be projected on its {} {}", failed_node.load(),
                                      fine.point_on[failed_node].dim == 1 ? "curve" : "surface", fine.point_on[failed_node].id));
   }
