@@ -11,7 +11,8 @@
 // level's cells, 0 none; --coarse-target its optimisation target; --rings and --target the
 // optimisation's HexOptimiseOptions::rings and target_quality; --smooth Catmull-Rom
 // refinement instead of trilinear);
-// --baseline adds the single-level path first ("TFI": the TFI mesh, then optimise_hex_mesh).
+// --baseline adds the single-level path first ("TFI": the TFI mesh, then optimise_hex_mesh). The
+// `hex` path reads "TFI start kept" when of its starts (generate_hex_mesh.h) the TFI's won.
 // Columns: "generate" is generate_hex_mesh without optimisation or smoothing (the TFI mesh, whose
 // quality is the "TFI" figure); "generate+optimise" the whole path in wall seconds and, in brackets,
 // processor seconds of all threads (on a shared machine wall time counts the others' load), split
@@ -178,7 +179,7 @@ int bench_one(const std::string& journal, const BenchOptions& bo) {
                c.min_scaled_jacobian_after, c.mean_scaled_jacobian_before, c.mean_scaled_jacobian_after, passes.refined_inverted,
                passes.refined_min_scaled_jacobian, passes.refined_mean_scaled_jacobian);
   if (!finish(*mesh, model, projector, row)) return 4;
-  print_row(name, blocks.blocks.size(), resolution, passes.coarse_hexes ? "multilevel" : "TFI (no coarse level)", generate_s, row,
+  print_row(name, blocks.blocks.size(), resolution, passes.coarse_hexes ? "multilevel" : "TFI start kept", generate_s, row,
             flat, tfi);
   return 0;
 }
