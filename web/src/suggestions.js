@@ -74,7 +74,10 @@ export async function runAuto() {
   if (box !== '' && !(limit > 0 && limit <= 3600)) { showMessage(`time limit: '${box}' is not a number of seconds in (0, 3600]`); return null; }
   const r = await command('/api/auto', box === '' ? {} : { time_limit: limit }, 'auto');
   const a = r?.state?.report?.auto;
-  if (a) showMessage(`auto: ${a.status}, ${a.sheets} sheet${a.sheets === 1 ? '' : 's'} (${a.accepted} moves taken, ${a.tried} tried)`, a.status === 'blocked');
+  if (a) {
+    const why = a.status === 'blocked' ? '' : partialReason(r.state.report);
+    showMessage(`auto: ${a.status}${why ? ` (${why})` : ''}, ${a.sheets} sheet${a.sheets === 1 ? '' : 's'} (${a.accepted} moves taken, ${a.tried} tried)`, a.status === 'blocked');
+  }
   return r;
 }
 
@@ -122,8 +125,25 @@ export function showSuggestions(report) {
     `(${sug.valid ? 'valid' : `${sug.violations} violation${sug.violations === 1 ? '' : 's'}`} now; ${sug.tried} tried in ${Number(sug.seconds).toFixed(2)} s)`;
   const a = report?.auto;
   const autoInfo = $('auto-info');
+  const why = a && a.status !== 'blocked' ? partialReason(report) : '';
   autoInfo.className = a ? `info ${a.status === 'blocked' ? 'good' : 'bad'}` : 'info';
-  autoInfo.textContent = !a ? '' : `auto: ${a.status}${a.timed_out ? ' (time limit reached)' : ''}: ${a.sheets} sheet${a.sheets === 1 ? '' : 's'}, ` +
+  autoInfo.textContent = !a ? '' : `auto: ${a.status}${why ? ` (${why})` : ''}${a.timed_out ? ', time limit reached' : ''}: ${a.sheets} sheet${a.sheets === 1 ? '' : 's'}, ` +
     `${a.accepted} moves taken, ${a.backtracks} taken back, ${a.tried} tried, ${a.rounds} round${a.rounds === 1 ? '' : 's'}, ${Number(a.seconds).toFixed(1)} s` +
     (a.moves?.length ? `\n${a.moves.slice(0, 12).map((m) => `${m.kind}: ${m.reason}`).join('\n')}${a.moves.length > 12 ? `\n… ${a.moves.length - 12} more` : ''}` : '');
+}
+
+// Why a state the search left is not `blocked`, from the report keys auto's verdict reads.
+export function partialReason(report) {
+  const v = report?.validity, b = report?.blocks, h = report?.hex;
+  const plural = (n, word) => `${n} ${word}${n === 1 ? '' : 's'}`;
+  if (!v) return 'not checked';
+  if (!v.valid) return `not valid: ${plural(v.violations?.length ?? 0, 'violation')}`;
+  if (!b) return 'no blocks';
+  if (b.conforming === false) return 'the blocks are not conforming';
+  if (b.angle_problems?.length)
+    return `${plural(b.angle_problems.length, 'block')} with a corner at 180° or more: its hexes flatten as they are refined`;
+  if (!h) return 'no hex mesh';
+  if (h.inverted > 0) return `${plural(h.inverted, 'inverted hex')}`;
+  if (h.covering === false) return 'the hex mesh does not cover the part';
+  return '';
 }
