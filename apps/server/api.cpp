@@ -85,7 +85,7 @@ std::optional<Vec3> vec3_field(const json& body, const char* name) {
 // what the report calls inverted.
 std::vector<double> hex_jacobians_of(const HexStage& hex) {
   if (hex.quality.scaled_jacobian.size() == hex.mesh.hexes.size()) return hex.quality.scaled_jacobian;
-  return hex_scaled_jacobians(hex.mesh);
+  return hex_min_scaled_jacobians(hex.mesh.points, hex.mesh.hexes);
 }
 
 // The endpoints that run a session command of the same name (or another).

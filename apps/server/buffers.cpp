@@ -1,5 +1,7 @@
 #include "buffers.h"
 
+#include "dualblock/mesh/plane_section.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -239,54 +241,24 @@ std::string zones_buffer(const TetMesh& mesh, const DualStructure& dual, const n
   return w.finish();
 }
 
-std::string section_buffer(const TetMesh& mesh, const Vec3& origin, const Vec3& normal_in, const DualStructure* dual) {
-  const Vec3 n = normalized(normal_in);
-  // An in-plane basis to order the 4 points of a quad section by angle.
-  const Vec3 a = normalized(std::abs(n[0]) < 0.9 ? cross(n, Vec3{1, 0, 0}) : cross(n, Vec3{0, 1, 0}));
-  const Vec3 b = cross(n, a);
+std::string section_buffer(const TetMesh& mesh, const Vec3& origin, const Vec3& normal, const DualStructure* dual) {
+  const PlaneSection section = section_tets_by_plane(mesh, origin, normal);
   std::vector<float> positions;
+  positions.reserve(3 * section.points.size());
+  for (const Vec3& p : section.points) push3(positions, p);
   std::vector<std::uint32_t> triangles, tet_of, zone_of;
-  for (std::size_t ti = 0; ti < mesh.num_tets(); ++ti) {
-    const TetId t(static_cast<std::uint32_t>(ti));
-    const auto v = mesh.tet_vertices(t);
-    std::array<double, 4> d;
-    int pos = 0;
-    for (int i = 0; i < 4; ++i) {
-      d[i] = dot(mesh.point(v[i]) - origin, n);
-      pos += d[i] > 0;
-    }
-    if (pos == 0 || pos == 4) continue;
-    std::array<Vec3, 4> pts;
-    int k = 0;
-    for (const auto& e : kLocalEdgeVertices) {
-      const double d0 = d[e[0]], d1 = d[e[1]];
-      if ((d0 > 0) == (d1 > 0)) continue;
-      const double s = d0 / (d0 - d1);
-      const Vec3& p0 = mesh.point(v[e[0]]);
-      pts[k++] = p0 + s * (mesh.point(v[e[1]]) - p0);
-    }
-    if (k < 3) continue;
-    Vec3 c{0, 0, 0};
-    for (int i = 0; i < k; ++i) c = c + (1.0 / k) * pts[i];
-    std::array<double, 4> angle;
-    for (int i = 0; i < k; ++i) angle[i] = std::atan2(dot(pts[i] - c, b), dot(pts[i] - c, a));
-    std::array<int, 4> order{0, 1, 2, 3};
-    std::sort(order.begin(), order.begin() + k, [&](int x, int y) { return angle[x] < angle[y]; });
-    const auto base = static_cast<std::uint32_t>(positions.size() / 3);
-    for (int i = 0; i < k; ++i) push3(positions, pts[order[i]]);
-    const std::uint32_t zone = dual && ti < dual->tet_zone.size() ? dual->tet_zone[ti] : kNone;
-    for (int i = 1; i + 1 < k; ++i) {
-      triangles.insert(triangles.end(), {base, base + i, base + i + 1});
-      tet_of.push_back(t.index());
-      zone_of.push_back(zone);
-    }
+  triangles.reserve(3 * section.triangles.size());
+  for (const auto& tri : section.triangles) triangles.insert(triangles.end(), tri.begin(), tri.end());
+  for (TetId t : section.triangle_tet) {
+    tet_of.push_back(t.value);
+    zone_of.push_back(dual && t.index() < dual->tet_zone.size() ? dual->tet_zone[t.index()] : kNone);
   }
   BufferWriter w;
   w.add("positions", positions);
   w.add("triangles", triangles);
   w.add("tet", tet_of);
   w.add("zone", zone_of);
-  w.meta() = {{"triangles", tet_of.size()}, {"origin", origin}, {"normal", n}};
+  w.meta() = {{"triangles", tet_of.size()}, {"origin", origin}, {"normal", section.normal}};
   return w.finish();
 }
 
@@ -302,16 +274,6 @@ std::string blocks_buffer(const BlockStructure& blocks, const nlohmann::json& su
   w.meta() = summary;
   w.meta()["count"] = blocks.blocks.size();
   return w.finish();
-}
-
-std::vector<double> hex_scaled_jacobians(const HexMesh& hex) {
-  std::vector<double> sj(hex.hexes.size());
-  for (std::size_t h = 0; h < hex.hexes.size(); ++h) {
-    std::array<Vec3, 8> c;
-    for (int i = 0; i < 8; ++i) c[i] = hex.points[hex.hexes[h][i]];
-    sj[h] = hex_min_scaled_jacobian(c);
-  }
-  return sj;
 }
 
 nlohmann::json jacobian_histogram(const std::vector<double>& sj, int bins) {

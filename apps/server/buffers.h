@@ -83,8 +83,6 @@ std::string hex_buffer(const HexMesh& hex, const std::vector<double>& scaled_jac
 // positions f32 x3, quads u32 x4 (6 per hex, outward), quad_hex u32; meta: {hexes}. Cost: O(#hexes).
 std::string hex_section_buffer(const HexMesh& hex, const Vec3& origin, const Vec3& normal);
 
-// Per-hex minimum scaled Jacobian over its 8 corners.
-std::vector<double> hex_scaled_jacobians(const HexMesh& hex);
 // 20 bins over [-1, 1]: {bins: [{lo, hi, count}], min, mean, inverted}.
 nlohmann::json jacobian_histogram(const std::vector<double>& scaled_jacobian, int bins = 20);
 

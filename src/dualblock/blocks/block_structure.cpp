@@ -444,6 +444,17 @@ double hex_min_scaled_jacobian(const std::array<Vec3, 8>& p) {
   return worst;
 }
 
+std::vector<double> hex_min_scaled_jacobians(const std::vector<Vec3>& points,
+                                             const std::vector<std::array<std::uint32_t, 8>>& hexes) {
+  std::vector<double> sj(hexes.size());
+  for (std::size_t h = 0; h < hexes.size(); ++h) {
+    std::array<Vec3, 8> c;
+    for (int i = 0; i < 8; ++i) c[i] = points[hexes[h][i]];
+    sj[h] = hex_min_scaled_jacobian(c);
+  }
+  return sj;
+}
+
 std::size_t BlockStructure::used_nodes() const {
   std::vector<std::uint32_t> used;
   for (const Block& b : blocks) used.insert(used.end(), b.nodes.begin(), b.nodes.end());

@@ -80,5 +80,8 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
 
 // Scaled Jacobian at the 8 corners of a hex (VTK order): min over corners of det(e1,e2,e3)/(|e1||e2||e3|).
 double hex_min_scaled_jacobian(const std::array<Vec3, 8>& corners);
+// hex_min_scaled_jacobian of each hex of a flat array (#H by 8 ids into points, VTK order). Cost: O(#H).
+std::vector<double> hex_min_scaled_jacobians(const std::vector<Vec3>& points,
+                                             const std::vector<std::array<std::uint32_t, 8>>& hexes);
 
 }  // namespace dualblock
