@@ -25,7 +25,7 @@ target_link_libraries(bench_table21 PRIVATE dualblock_core)
 target_compile_definitions(bench_table21 PRIVATE DUALBLOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(DUALBLOCK_BUILD_TESTS)
   add_test(NAME bench_table21_smoke COMMAND bench_table21 --smoke)
-  set_tests_properties(bench_table21_smoke PROPERTIES TIMEOUT 120)
+  set_tests_properties(bench_table21_smoke PROPERTIES TIMEOUT 120 LABELS integration)
 endif()
 
 # Validity check and block extraction on S7 with its blocking journal, 134k and 350k tets.

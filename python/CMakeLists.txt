@@ -21,7 +21,7 @@ if(DUALBLOCK_BUILD_TESTS)
     get_filename_component(name ${test} NAME_WE)
     add_test(NAME python_${name} COMMAND ${Python_EXECUTABLE} -m unittest -v ${name}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-    set_tests_properties(python_${name} PROPERTIES TIMEOUT 600 ENVIRONMENT
+    set_tests_properties(python_${name} PROPERTIES TIMEOUT 600 LABELS integration ENVIRONMENT
       "PYTHONPATH=${DUALBLOCK_PYTHON_DIR};DUALBLOCK_SHARED_DIR=${DUALBLOCK_SHARED_DIR};DUALBLOCK_TEST_DATA_DIR=${PROJECT_SOURCE_DIR}/tests/data;DUALBLOCK_SOURCE_DIR=${PROJECT_SOURCE_DIR};DUALBLOCK_CLI=$<TARGET_FILE:dualblock>;PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()

@@ -13,7 +13,7 @@ if(NODE_EXECUTABLE AND BROWSER_TESTS_OK AND TARGET dualblock_web)
   foreach(file ${BROWSER_TEST_FILES})
     get_filename_component(name ${file} NAME_WE)
     add_test(NAME browser_${name} COMMAND ${NODE_EXECUTABLE} --test ${file})
-    set_tests_properties(browser_${name} PROPERTIES TIMEOUT 300
+    set_tests_properties(browser_${name} PROPERTIES TIMEOUT 300 LABELS browser
       ENVIRONMENT "DUALBLOCK_CLI=$<TARGET_FILE:dualblock>;DUALBLOCK_WEB_DIR=${CMAKE_BINARY_DIR}/web")
   endforeach()
 endif()
