@@ -21,114 +21,33 @@ std::string list_text(const std::vector<T>& ids) {
   return out;
 }
 
+// The singular lines of a zone that rules 4-5 count (3-5 lines left out when relaxed).
+std::vector<std::uint32_t> counted_lines(const DualZone& zone, const SingularityGraph& singularities,
+                                         const ValidityOptions& options) {
+  std::vector<std::uint32_t> lines;
+  for (std::uint32_t l : zone.lines)
+    if (!(options.relax_3_5_lines && singularities.lines[l].mixed_3_5)) lines.push_back(l);
+  return lines;
+}
 
-}  // namespace
-
-ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry, const SingularityGraph& singularities,
-                              const std::vector<SheetRef>& sheets, const DualStructure& dual,
-                              const ValidityOptions& options) {
-  ValidityReport report;
-  report.dual_nodes = dual.nodes.size();
-  auto& out = report.violations;
-
-  // Rule 1: at least one dual node.
-  if (dual.nodes.empty()) {
-    Violation v;
-    v.rule = 1;
-    const auto bb = mesh.bounding_box();
-    v.at = {(bb[0] + bb[3]) / 2, (bb[1] + bb[4]) / 2, (bb[2] + bb[5]) / 2};
-    v.message = sheets.size() < 3
-                    ? fmt::format("no three sheets meet anywhere: there {} {} sheet{}, a block needs three crossing ones",
-                                  sheets.size() == 1 ? "is" : "are", sheets.size(), sheets.size() == 1 ? "" : "s")
-                    : "no three sheets meet anywhere: add a sheet that crosses two existing crossing sheets";
-    for (const SheetRef& s : sheets) v.entities.push_back({"sheet", s.id});
-    out.push_back(std::move(v));
+// The singular points of a zone on the boundary (or inside) that rules 2-5 count.
+std::vector<std::uint32_t> counted_points(const DualZone& zone, bool boundary, const SingularityGraph& singularities,
+                                          const ValidityOptions& options) {
+  std::vector<std::uint32_t> points;
+  for (std::uint32_t p : zone.points) {
+    const SingularPoint& point = singularities.points[p];
+    if (point.boundary != boundary) continue;
+    if (options.relax_3_5_lines && !point.lines.empty() &&
+        std::all_of(point.lines.begin(), point.lines.end(), [&](std::uint32_t l) { return singularities.lines[l].mixed_3_5; }))
+      continue;
+    points.push_back(p);
   }
+  return points;
+}
 
-  auto counted_lines = [&](const DualZone& zone) {
-    std::vector<std::uint32_t> lines;
-    for (std::uint32_t l : zone.lines)
-      if (!(options.relax_3_5_lines && singularities.lines[l].mixed_3_5)) lines.push_back(l);
-    return lines;
-  };
-  auto counted_points = [&](const DualZone& zone, bool boundary) {
-    std::vector<std::uint32_t> points;
-    for (std::uint32_t p : zone.points) {
-      const SingularPoint& point = singularities.points[p];
-      if (point.boundary != boundary) continue;
-      if (options.relax_3_5_lines && !point.lines.empty() &&
-          std::all_of(point.lines.begin(), point.lines.end(), [&](std::uint32_t l) { return singularities.lines[l].mixed_3_5; }))
-        continue;
-      points.push_back(p);
-    }
-    return points;
-  };
-
-  std::vector<Violation> by_rule[9];
-  for (std::uint32_t z = 0; z < dual.zones.size(); ++z) {
-    const DualZone& zone = dual.zones[z];
-    if (zone.boundary()) {
-      const auto points = counted_points(zone, true);
-      // Rule 2: at most one geometric vertex or one boundary singular point.
-      if (zone.corners.size() + points.size() > 1) {
-        Violation v{2, "", {z}, {}, zone.inside};
-        std::vector<std::uint32_t> ids;
-        for (GeomVertexId g : zone.corners) {
-          ids.push_back(g.value);
-          v.entities.push_back({"vertex", g.value});
-        }
-        for (std::uint32_t p : points) v.entities.push_back({"singular_point", p});
-        std::string what;
-        if (!ids.empty()) what = fmt::format("geometric vertices {}", list_text(ids));
-        if (ids.size() == 1) {
-          const Vec3& p = geometry.vertices[ids[0]].position;
-          what = fmt::format("geometric vertex {} at ({:.4g}, {:.4g}, {:.4g})", ids[0], p[0], p[1], p[2]);
-        }
-        if (!points.empty())
-          what += fmt::format("{}boundary singular point{} {}", what.empty() ? "" : " and ", points.size() > 1 ? "s" : "",
-                              list_text(points));
-        v.message = fmt::format("zone {} contains {}: add a sheet between them", z, what);
-        by_rule[2].push_back(std::move(v));
-      }
-      // Rule 3: a zone holding a boundary singular point does not lie along a curve.
-      if (!points.empty() && !zone.sharp_curves.empty()) {
-        Violation v{3, "", {z}, {}, zone.inside};
-        std::vector<std::uint32_t> curves;
-        for (CurveId c : zone.sharp_curves) {
-          curves.push_back(c.value);
-          v.entities.push_back({"curve", c.value});
-        }
-        for (std::uint32_t p : points) v.entities.push_back({"singular_point", p});
-        v.message = fmt::format("zone {} holds boundary singular point {} and lies along curve{} {}: add a sheet "
-                                "separating the point from the curve",
-                                z, list_text(points), curves.size() > 1 ? "s" : "", list_text(curves));
-        by_rule[3].push_back(std::move(v));
-      }
-    } else {
-      const auto points = counted_points(zone, false);
-      const auto lines = counted_lines(zone);
-      // Rule 4: at most one singular point inside.
-      if (points.size() > 1) {
-        Violation v{4, "", {z}, {}, zone.inside};
-        for (std::uint32_t p : points) v.entities.push_back({"singular_point", p});
-        v.message = fmt::format("zone {} contains singular points {}: add a sheet between them", z, list_text(points));
-        by_rule[4].push_back(std::move(v));
-      }
-      // Rule 5: without a singular point, crossed by one singular line at most.
-      if (points.empty() && lines.size() > 1) {
-        Violation v{5, "", {z}, {}, zone.inside};
-        for (std::uint32_t l : lines) v.entities.push_back({"singular_line", l});
-        v.message = fmt::format("zone {} is crossed by singular lines {}: add a sheet between them", z, list_text(lines));
-        by_rule[5].push_back(std::move(v));
-      }
-    }
-    if (zone.bounding_sheets.empty() && !sheets.empty()) {
-      Violation v{6, fmt::format("zone {} touches no sheet: it is cut off from the dual structure", z), {z}, {}, zone.inside};
-      by_rule[6].push_back(std::move(v));
-    }
-  }
-
-  // A sheet bounding no zone on one side (it runs against another sheet or the boundary).
+// Rule 7's first half: a sheet bounding no zone on one side (it runs against another sheet or the boundary).
+void sheets_with_an_empty_side(const TetMesh& mesh, const std::vector<SheetRef>& sheets, const DualStructure& dual,
+                               std::vector<Violation>& out) {
   for (const SheetRef& ref : sheets) {
     bool side[2] = {false, false};
     Vec3 at{0, 0, 0};
@@ -150,12 +69,14 @@ ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry
                     : fmt::format("sheet {} bounds no zone on its {} side: it runs against another sheet or the boundary "
                                   "with no mesh vertex between them",
                                   ref.id, side[0] ? "positive" : "negative");
-    by_rule[7].push_back(std::move(v));
+    out.push_back(std::move(v));
   }
+}
 
-  // Two sheets within one edge of each other: they cut the same edges, so no vertex lies between
-  // them and the zone they should bound has no place in the mesh. Crossing sheets share only the
-  // few edges along their crossing line.
+// Rule 7's second half: two sheets within one edge of each other. They cut the same edges, so no
+// vertex lies between them and the zone they should bound has no place in the mesh. Crossing sheets
+// share only the few edges along their crossing line.
+void sheets_side_by_side(const std::vector<SheetRef>& sheets, std::vector<Violation>& out) {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> edge_sheet;  // (edge, sheet id), one per cut
   for (const SheetRef& ref : sheets)
     for (const EdgeCut& c : ref.sheet->cuts) edge_sheet.emplace_back(c.edge.value, ref.id);
@@ -180,12 +101,133 @@ ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry
     v.message = fmt::format("sheets {} and {} run within one mesh edge of each other ({} of the {} edges the smaller "
                             "cuts are cut by both): no mesh vertex lies between them; remove one or move it",
                             pair.first, pair.second, count, smaller);
-    by_rule[7].push_back(std::move(v));
+    out.push_back(std::move(v));
   }
+}
 
-  // A sheet that stops inside the part: the sheets of a hex mesh close or end on the boundary, so the
-  // zones around its open edge cannot make blocks (a boundary sheet leaving its layer at a sharp curve
-  // is not a stop of this kind).
+}  // namespace
+
+std::vector<Violation> check_rule_1(const TetMesh& mesh, const std::vector<SheetRef>& sheets, const DualStructure& dual) {
+  std::vector<Violation> out;
+  if (!dual.nodes.empty()) return out;
+  Violation v;
+  v.rule = 1;
+  const auto bb = mesh.bounding_box();
+  v.at = {(bb[0] + bb[3]) / 2, (bb[1] + bb[4]) / 2, (bb[2] + bb[5]) / 2};
+  v.message = sheets.size() < 3
+                  ? fmt::format("no three sheets meet anywhere: there {} {} sheet{}, a block needs three crossing ones",
+                                sheets.size() == 1 ? "is" : "are", sheets.size(), sheets.size() == 1 ? "" : "s")
+                  : "no three sheets meet anywhere: add a sheet that crosses two existing crossing sheets";
+  for (const SheetRef& s : sheets) v.entities.push_back({"sheet", s.id});
+  out.push_back(std::move(v));
+  return out;
+}
+
+std::vector<Violation> check_rule_2(const GeometryModel& geometry, const SingularityGraph& singularities,
+                                    const DualStructure& dual, const ValidityOptions& options) {
+  std::vector<Violation> out;
+  for (std::uint32_t z = 0; z < dual.zones.size(); ++z) {
+    const DualZone& zone = dual.zones[z];
+    if (!zone.boundary()) continue;
+    const auto points = counted_points(zone, true, singularities, options);
+    if (zone.corners.size() + points.size() <= 1) continue;
+    Violation v{2, "", {z}, {}, zone.inside};
+    std::vector<std::uint32_t> ids;
+    for (GeomVertexId g : zone.corners) {
+      ids.push_back(g.value);
+      v.entities.push_back({"vertex", g.value});
+    }
+    for (std::uint32_t p : points) v.entities.push_back({"singular_point", p});
+    std::string what;
+    if (!ids.empty()) what = fmt::format("geometric vertices {}", list_text(ids));
+    if (ids.size() == 1) {
+      const Vec3& p = geometry.vertices[ids[0]].position;
+      what = fmt::format("geometric vertex {} at ({:.4g}, {:.4g}, {:.4g})", ids[0], p[0], p[1], p[2]);
+    }
+    if (!points.empty())
+      what += fmt::format("{}boundary singular point{} {}", what.empty() ? "" : " and ", points.size() > 1 ? "s" : "",
+                          list_text(points));
+    v.message = fmt::format("zone {} contains {}: add a sheet between them", z, what);
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
+std::vector<Violation> check_rule_3(const SingularityGraph& singularities, const DualStructure& dual,
+                                    const ValidityOptions& options) {
+  std::vector<Violation> out;
+  for (std::uint32_t z = 0; z < dual.zones.size(); ++z) {
+    const DualZone& zone = dual.zones[z];
+    if (!zone.boundary()) continue;
+    const auto points = counted_points(zone, true, singularities, options);
+    if (points.empty() || zone.sharp_curves.empty()) continue;
+    Violation v{3, "", {z}, {}, zone.inside};
+    std::vector<std::uint32_t> curves;
+    for (CurveId c : zone.sharp_curves) {
+      curves.push_back(c.value);
+      v.entities.push_back({"curve", c.value});
+    }
+    for (std::uint32_t p : points) v.entities.push_back({"singular_point", p});
+    v.message = fmt::format("zone {} holds boundary singular point {} and lies along curve{} {}: add a sheet "
+                            "separating the point from the curve",
+                            z, list_text(points), curves.size() > 1 ? "s" : "", list_text(curves));
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
+std::vector<Violation> check_rule_4(const SingularityGraph& singularities, const DualStructure& dual,
+                                    const ValidityOptions& options) {
+  std::vector<Violation> out;
+  for (std::uint32_t z = 0; z < dual.zones.size(); ++z) {
+    const DualZone& zone = dual.zones[z];
+    if (zone.boundary()) continue;
+    const auto points = counted_points(zone, false, singularities, options);
+    if (points.size() <= 1) continue;
+    Violation v{4, "", {z}, {}, zone.inside};
+    for (std::uint32_t p : points) v.entities.push_back({"singular_point", p});
+    v.message = fmt::format("zone {} contains singular points {}: add a sheet between them", z, list_text(points));
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
+std::vector<Violation> check_rule_5(const SingularityGraph& singularities, const DualStructure& dual,
+                                    const ValidityOptions& options) {
+  std::vector<Violation> out;
+  for (std::uint32_t z = 0; z < dual.zones.size(); ++z) {
+    const DualZone& zone = dual.zones[z];
+    if (zone.boundary() || !counted_points(zone, false, singularities, options).empty()) continue;
+    const auto lines = counted_lines(zone, singularities, options);
+    if (lines.size() <= 1) continue;
+    Violation v{5, "", {z}, {}, zone.inside};
+    for (std::uint32_t l : lines) v.entities.push_back({"singular_line", l});
+    v.message = fmt::format("zone {} is crossed by singular lines {}: add a sheet between them", z, list_text(lines));
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
+std::vector<Violation> check_rule_6(const std::vector<SheetRef>& sheets, const DualStructure& dual) {
+  std::vector<Violation> out;
+  if (sheets.empty()) return out;
+  for (std::uint32_t z = 0; z < dual.zones.size(); ++z) {
+    const DualZone& zone = dual.zones[z];
+    if (!zone.bounding_sheets.empty()) continue;
+    out.push_back({6, fmt::format("zone {} touches no sheet: it is cut off from the dual structure", z), {z}, {}, zone.inside});
+  }
+  return out;
+}
+
+std::vector<Violation> check_rule_7(const TetMesh& mesh, const std::vector<SheetRef>& sheets, const DualStructure& dual) {
+  std::vector<Violation> out;
+  sheets_with_an_empty_side(mesh, sheets, dual, out);
+  sheets_side_by_side(sheets, out);
+  return out;
+}
+
+std::vector<Violation> check_rule_8(const std::vector<SheetRef>& sheets) {
+  std::vector<Violation> out;
   for (const SheetRef& ref : sheets) {
     std::vector<const SheetStop*> stops;
     for (const SheetStop& stop : ref.sheet->stops)
@@ -197,17 +239,14 @@ ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry
                             ref.id, stops.front()->message,
                             stops.size() > 1 ? fmt::format(", and {} more stop{}", stops.size() - 1, stops.size() > 2 ? "s" : "")
                                              : std::string());
-    by_rule[8].push_back(std::move(v));
+    out.push_back(std::move(v));
   }
+  return out;
+}
 
-  for (auto& rule : by_rule)
-    for (auto& v : rule) out.push_back(std::move(v));
-  // Rules 9-11: what `blocks` would meet (the octants at every dual node, faces, coverage).
-  report.topology = assemble_block_topology(mesh, sheets, dual, options.topology);
-  for (const Violation& v : report.topology.problems) out.push_back(v);
-  report.valid = out.empty();
-
-  // Sheets grazing a corner: the cut nearest each corner vertex, per sheet.
+std::vector<Violation> corner_warnings(const TetMesh& mesh, const GeometryModel& geometry,
+                                       const std::vector<SheetRef>& sheets) {
+  std::vector<Violation> out;
   for (const SheetRef& ref : sheets) {
     std::map<std::uint32_t, double> nearest;  // corner geometric vertex -> distance / edge length
     for (const EdgeCut& c : ref.sheet->cuts) {
@@ -229,9 +268,32 @@ ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry
       w.message = fmt::format("sheet {} passes {:.0f}% of an edge from corner vertex {} at ({:.4g}, {:.4g}, {:.4g}): the "
                               "corner may land in either zone; move the sheet off it",
                               ref.id, 100 * f, corner, p[0], p[1], p[2]);
-      report.warnings.push_back(std::move(w));
+      out.push_back(std::move(w));
     }
   }
+  return out;
+}
+
+ValidityReport check_validity(const TetMesh& mesh, const GeometryModel& geometry, const SingularityGraph& singularities,
+                              const std::vector<SheetRef>& sheets, const DualStructure& dual,
+                              const ValidityOptions& options) {
+  ValidityReport report;
+  report.dual_nodes = dual.nodes.size();
+  auto& out = report.violations;
+  const std::vector<Violation> by_rule[] = {check_rule_1(mesh, sheets, dual),
+                                            check_rule_2(geometry, singularities, dual, options),
+                                            check_rule_3(singularities, dual, options),
+                                            check_rule_4(singularities, dual, options),
+                                            check_rule_5(singularities, dual, options),
+                                            check_rule_6(sheets, dual),
+                                            check_rule_7(mesh, sheets, dual),
+                                            check_rule_8(sheets)};
+  for (const auto& rule : by_rule) out.insert(out.end(), rule.begin(), rule.end());
+  // Rules 9-11: what `blocks` would meet (the octants at every dual node, faces, coverage).
+  report.topology = assemble_block_topology(mesh, sheets, dual, options.topology);
+  for (const Violation& v : report.topology.problems) out.push_back(v);
+  report.valid = out.empty();
+  report.warnings = corner_warnings(mesh, geometry, sheets);
   return report;
 }
 

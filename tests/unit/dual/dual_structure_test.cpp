@@ -192,4 +192,33 @@ TEST(DualStructure, LayerOneTetThickIsAZoneOfVertices) {
   EXPECT_TRUE(report.valid) << (report.violations.empty() ? "" : report.violations.front().message);
 }
 
+// One rule on its own, on a structure written by hand: no mesh, no sheets.
+TEST(Validity, RuleFourAloneCountsInteriorPointsOnly) {
+  SingularityGraph singularities;
+  singularities.lines.resize(1);
+  singularities.lines[0].mixed_3_5 = true;
+  singularities.points.resize(3);
+  singularities.points[2].boundary = true;
+  singularities.points[1].lines = {0};  // reached only by a 3-5 line
+  DualStructure dual;
+  dual.zones.resize(2);
+  dual.zones[0].dim = 3;
+  dual.zones[0].points = {0, 1};
+  dual.zones[1].dim = 2;  // a boundary zone: rule 2's, not rule 4's
+  dual.zones[1].points = {0, 1, 2};
+
+  const std::vector<Violation> found = check_rule_4(singularities, dual);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].rule, 4);
+  EXPECT_EQ(found[0].zones, std::vector<std::uint32_t>{0});
+  ASSERT_EQ(found[0].entities.size(), 2u);
+  EXPECT_EQ(found[0].entities[1].kind, "singular_point");
+  EXPECT_EQ(found[0].entities[1].id, 1u);
+  EXPECT_EQ(found[0].message, "zone 0 contains singular points 0 and 1: add a sheet between them");
+
+  ValidityOptions relaxed;
+  relaxed.relax_3_5_lines = true;
+  EXPECT_TRUE(check_rule_4(singularities, dual, relaxed).empty());
+}
+
 }  // namespace
