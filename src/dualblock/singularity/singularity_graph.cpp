@@ -182,6 +182,320 @@ struct ChainFace {
   int before = -1;  // index in the chain of the tet before the face (-1: the face precedes the first tet)
 };
 
+// A line's tets and the singular faces it crosses, in chain order.
+struct Chain {
+  std::vector<TetId> tets;
+  std::vector<ChainFace> faces;
+};
+
+// Phase 1: one transition (cube group element) per edge.
+std::vector<std::uint8_t> edge_transitions(const TetMesh& mesh, const FrameField& field, const SingularityOptions& options) {
+  std::vector<std::uint8_t> edge_element(mesh.num_edges());
+  for (std::size_t e = 0; e < edge_element.size(); ++e) {
+    const auto ev = mesh.edge_vertices(EdgeId(static_cast<std::uint32_t>(e)));
+    edge_element[e] = static_cast<std::uint8_t>(transport_edge(field, ev[0].index(), ev[1].index(), options, false).element);
+  }
+  return edge_element;
+}
+
+// Phase 2: face holonomies, each interior face once from its lower tet, then copied to the other side.
+void mark_singular_faces(const TetMesh& mesh, const std::vector<std::uint8_t>& edge_element, const CubeTables& cube,
+                         const SingularityOptions& options, SingularityGraph& graph) {
+  const std::size_t nt = mesh.num_tets();
+  graph.singular_faces.assign(nt, 0);
+  for (std::size_t i = 0; i < nt; ++i) {
+    const TetId t(static_cast<std::uint32_t>(i));
+    for (int f = 0; f < 4; ++f) {
+      const TetId nb = mesh.tet_neighbour(t, f);
+      if (nb.valid() && nb < t) continue;
+      const int g = face_element(mesh, edge_element, cube, t, f);
+      if (cube.angle_deg[g] > options.holonomy_angle_deg) graph.singular_faces[i] |= static_cast<std::uint8_t>(1u << f);
+    }
+  }
+  for (std::size_t i = 0; i < nt; ++i) {
+    const TetId t(static_cast<std::uint32_t>(i));
+    for (int f = 0; f < 4; ++f) {
+      const TetId nb = mesh.tet_neighbour(t, f);
+      if (!nb.valid() || !(nb < t)) continue;
+      if (graph.singular_faces[nb.index()] & (1u << mesh.tet_neighbour_face(t, f)))
+        graph.singular_faces[i] |= static_cast<std::uint8_t>(1u << f);
+    }
+  }
+}
+
+// Phase 3: tet classes by the number of singular faces (interior and boundary together).
+void classify_tets(const TetMesh& mesh, SingularityGraph& graph) {
+  const std::size_t nt = mesh.num_tets();
+  graph.tet_class.assign(nt, TetSingularity::regular);
+  for (std::size_t i = 0; i < nt; ++i) {
+    const std::uint8_t bits = graph.singular_faces[i];
+    if (!bits) continue;
+    const TetId t(static_cast<std::uint32_t>(i));
+    int interior = 0, boundary = 0;
+    for (int f = 0; f < 4; ++f)
+      if (bits & (1u << f)) (mesh.tet_neighbour(t, f).valid() ? interior : boundary)++;
+    TetSingularity c = TetSingularity::point;
+    if (interior + boundary == 2) c = boundary == 0 ? TetSingularity::line : TetSingularity::line_end;
+    else if (interior + boundary == 1) c = TetSingularity::line_end;
+    graph.tet_class[i] = c;
+  }
+}
+
+// Phase 4: points, face-adjacent point tets merged, in increasing tet id.
+void collect_points(const TetMesh& mesh, SingularityGraph& graph) {
+  const std::size_t nt = mesh.num_tets();
+  graph.tet_point.assign(nt, kNone);
+  for (std::size_t i = 0; i < nt; ++i) {
+    if (graph.tet_class[i] != TetSingularity::point || graph.tet_point[i] != kNone) continue;
+    const std::uint32_t index = static_cast<std::uint32_t>(graph.points.size());
+    SingularPoint point;
+    std::vector<TetId> stack = {TetId(static_cast<std::uint32_t>(i))};
+    graph.tet_point[i] = index;
+    while (!stack.empty()) {
+      const TetId t = stack.back();
+      stack.pop_back();
+      point.tets.push_back(t);
+      for (int f = 0; f < 4; ++f) {
+        const TetId nb = mesh.tet_neighbour(t, f);
+        if (!nb.valid()) {
+          point.boundary = true;
+          continue;
+        }
+        if (graph.tet_class[nb.index()] == TetSingularity::point && graph.tet_point[nb.index()] == kNone) {
+          graph.tet_point[nb.index()] = index;
+          stack.push_back(nb);
+        }
+      }
+    }
+    std::sort(point.tets.begin(), point.tets.end());
+    Vec3 sum{};
+    for (TetId t : point.tets) sum = sum + mesh.tet_centroid(t);
+    point.position = (1.0 / static_cast<double>(point.tets.size())) * sum;
+    graph.points.push_back(std::move(point));
+  }
+}
+
+// Phase 5: lines, chains of line / line_end tets through their singular faces: from line ends
+// first, then from points, then the loops left.
+class LineTracer {
+ public:
+  LineTracer(const TetMesh& mesh, SingularityGraph& graph) : mesh_(mesh), graph_(graph) {}
+
+  std::vector<Chain> trace() {
+    graph_.tet_line.assign(mesh_.num_tets(), kNone);
+    from_line_ends();
+    from_points();
+    loops();
+    return std::move(chains_);
+  }
+
+ private:
+  TetSingularity cls(TetId t) const { return graph_.tet_class[t.index()]; }
+  bool line_like(TetId t) const { return cls(t) == TetSingularity::line || cls(t) == TetSingularity::line_end; }
+  int other_face(TetId t, int entered) const {
+    for (int f = 0; f < 4; ++f)
+      if (f != entered && (graph_.singular_faces[t.index()] & (1u << f))) return f;
+    return -1;
+  }
+  LineEnd point_end(TetId p) const {
+    LineEnd end;
+    end.kind = LineEnd::Kind::point;
+    end.point = graph_.tet_point[p.index()];
+    end.position = graph_.points[end.point].position;
+    return end;
+  }
+  LineEnd boundary_end(TetId t, int f) const {
+    LineEnd end;
+    end.kind = LineEnd::Kind::boundary;
+    const auto fv = mesh_.tet_face_vertices(t, f);
+    end.position = (1.0 / 3.0) * (mesh_.point(fv[0]) + mesh_.point(fv[1]) + mesh_.point(fv[2]));
+    return end;
+  }
+  LineEnd open_end(TetId t) const {
+    LineEnd end;
+    end.kind = LineEnd::Kind::open;
+    end.position = mesh_.tet_centroid(t);
+    return end;
+  }
+
+  // Appends `first` (entered through its local face `entered`, -1 for none) and what follows.
+  LineEnd follow(Chain& chain, TetId first, int entered, TetId loop_start, std::uint32_t line) {
+    TetId cur = first;
+    int in = entered;
+    for (;;) {
+      chain.tets.push_back(cur);
+      graph_.tet_line[cur.index()] = line;
+      const int out = other_face(cur, in);
+      if (out < 0) return open_end(cur);
+      chain.faces.push_back({cur, out, 1, static_cast<int>(chain.tets.size()) - 1});
+      const TetId nb = mesh_.tet_neighbour(cur, out);
+      if (!nb.valid()) return boundary_end(cur, out);
+      if (cls(nb) == TetSingularity::point) return point_end(nb);
+      if (nb == loop_start) {
+        LineEnd end;
+        end.kind = LineEnd::Kind::loop;
+        end.position = mesh_.tet_centroid(loop_start);
+        return end;
+      }
+      if (!line_like(nb) || graph_.tet_line[nb.index()] != kNone) return open_end(cur);  // broken invariant guard
+      in = mesh_.tet_neighbour_face(cur, out);
+      cur = nb;
+    }
+  }
+
+  void add_line(Chain&& chain, const LineEnd& e0, const LineEnd& e1) {
+    SingularLine line;
+    line.ends = {e0, e1};
+    line.tets = std::move(chain.tets);
+    graph_.lines.push_back(std::move(line));
+    chains_.push_back(std::move(chain));
+  }
+
+  // From line ends (a boundary face first, so the chain runs inwards).
+  void from_line_ends() {
+    for (std::size_t i = 0; i < mesh_.num_tets(); ++i) {
+      const TetId t(static_cast<std::uint32_t>(i));
+      if (cls(t) != TetSingularity::line_end || graph_.tet_line[i] != kNone) continue;
+      const std::uint32_t index = static_cast<std::uint32_t>(graph_.lines.size());
+      Chain chain;
+      int start = -1;
+      for (int f = 0; f < 4 && start < 0; ++f)
+        if ((graph_.singular_faces[i] & (1u << f)) && !mesh_.tet_neighbour(t, f).valid()) start = f;
+      LineEnd e0 = open_end(t);
+      if (start >= 0) {
+        e0 = boundary_end(t, start);
+        chain.faces.push_back({t, start, -1, -1});
+      }
+      const LineEnd e1 = follow(chain, t, start, TetId::invalid(), index);
+      add_line(std::move(chain), e0, e1);
+    }
+  }
+
+  void from_points() {
+    for (std::size_t i = 0; i < mesh_.num_tets(); ++i) {
+      const TetId p(static_cast<std::uint32_t>(i));
+      if (cls(p) != TetSingularity::point) continue;
+      for (int f = 0; f < 4; ++f) {
+        if (!(graph_.singular_faces[i] & (1u << f))) continue;
+        const TetId nb = mesh_.tet_neighbour(p, f);
+        if (!nb.valid() || !line_like(nb) || graph_.tet_line[nb.index()] != kNone) continue;
+        const std::uint32_t index = static_cast<std::uint32_t>(graph_.lines.size());
+        Chain chain;
+        chain.faces.push_back({p, f, 1, -1});
+        const LineEnd e1 = follow(chain, nb, mesh_.tet_neighbour_face(p, f), TetId::invalid(), index);
+        add_line(std::move(chain), point_end(p), e1);
+      }
+    }
+  }
+
+  void loops() {
+    for (std::size_t i = 0; i < mesh_.num_tets(); ++i) {
+      const TetId t(static_cast<std::uint32_t>(i));
+      if (!line_like(t) || graph_.tet_line[i] != kNone) continue;
+      const std::uint32_t index = static_cast<std::uint32_t>(graph_.lines.size());
+      Chain chain;
+      const LineEnd e1 = follow(chain, t, -1, t, index);
+      const LineEnd e0 = e1.kind == LineEnd::Kind::loop ? e1 : open_end(t);
+      add_line(std::move(chain), e0, e1);
+    }
+  }
+
+  const TetMesh& mesh_;
+  SingularityGraph& graph_;
+  std::vector<Chain> chains_;
+};
+
+// Label counts and longest runs of consecutive 3 (resp. 5) labels.
+struct Tally {
+  std::array<int, 7> count{};
+  int run_label = -1, run = 0, longest3 = 0, longest5 = 0;
+  void add(int label) {
+    count[label]++;
+    run = label == run_label ? run + 1 : 1;
+    run_label = label;
+    if (label == 3) longest3 = std::max(longest3, run);
+    if (label == 5) longest5 = std::max(longest5, run);
+  }
+};
+
+// Phase 6: a line's length, direction and valence from the faces of its chain.
+// Labels are read against the local tangent of the chain (a window of tets around the face), not
+// the face normal: the chain of tets zigzags, and a face it crosses sideways has a normal nearly
+// orthogonal to the line, which would make the sign of a.n noise.
+void describe_line(const TetMesh& mesh, const FrameField& field, const CubeTables& cube, const SingularityOptions& options,
+                   const Chain& chain, SingularLine& line) {
+  Vec3 prev = line.ends[0].position;
+  for (TetId t : line.tets) {
+    const Vec3 c = mesh.tet_centroid(t);
+    line.length += norm(c - prev);
+    prev = c;
+  }
+  line.length += norm(line.ends[1].position - prev);
+
+  const bool loop = line.ends[0].kind == LineEnd::Kind::loop;
+  std::vector<Vec3> polyline;  // non-loop: ends[0], centroids, ends[1]; loop: the centroids
+  if (!loop) polyline.push_back(line.ends[0].position);
+  for (TetId t : line.tets) polyline.push_back(mesh.tet_centroid(t));
+  if (!loop) polyline.push_back(line.ends[1].position);
+  const int np = static_cast<int>(polyline.size());
+  const int window = std::max(0, options.tangent_window);
+  const auto tangent = [&](int segment) {  // the face lies on polyline[segment] -> polyline[segment + 1]
+    Vec3 d{};
+    if (loop) {
+      const int w = std::min(window, (np - 1) / 2);
+      d = polyline[((segment + 1 + w) % np + np) % np] - polyline[((segment - w) % np + np) % np];
+    } else {
+      d = polyline[std::min(segment + 1 + window, np - 1)] - polyline[std::max(segment - window, 0)];
+    }
+    return to_eigen(normalized(d));
+  };
+
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), first = Eigen::Vector3d::Zero();
+  // Over the determined faces and over all faces (the fallback when none is determined).
+  Tally determined, all;
+  for (const ChainFace& cf : chain.faces) {
+    TetId owner = cf.tet;
+    int local = cf.local;
+    const TetId nb = mesh.tet_neighbour(cf.tet, cf.local);
+    if (nb.valid() && nb < cf.tet) {
+      owner = nb;
+      local = mesh.tet_neighbour_face(cf.tet, cf.local);
+    }
+    Eigen::Vector3d turn;
+    const FaceHolonomy h = face_holonomy_impl(mesh, field, cube, owner, local, options, &turn);
+    // With the loop oriented along the chain: W = +angle about axis_chain, turn_chain.
+    const double orientation = owner == cf.tet ? cf.sign : -cf.sign;
+    const Eigen::Vector3d axis_chain = orientation * to_eigen(h.axis);
+    const Eigen::Vector3d turn_chain = orientation * turn;
+    const int segment = loop ? cf.before : cf.before + 1;
+    Eigen::Vector3d t = tangent(segment);
+    if (t.squaredNorm() == 0) t = orientation * to_eigen(h.normal);
+    const double cosine = axis_chain.dot(t);
+    const Eigen::Vector3d along = cosine >= 0 ? axis_chain : Eigen::Vector3d(-axis_chain);
+    sum += along;
+    if (first.squaredNorm() == 0) first = along;
+    int label = 0;
+    if (std::abs(h.angle_deg - 90) < 1) label = cosine > 0 ? 3 : 5;
+    else if (std::abs(h.angle_deg - 180) < 1) label = turn_chain.dot(along) >= 0 ? 2 : 6;
+    all.add(label);
+    // Near a boundary end the chain often hooks into the surface (at a concave edge): its
+    // tangent there says little about the line.
+    const int nseg = np - 1;
+    const bool near_boundary_end = (line.ends[0].kind == LineEnd::Kind::boundary && segment <= window) ||
+                                   (line.ends[1].kind == LineEnd::Kind::boundary && segment >= nseg - 1 - window);
+    if (std::abs(cosine) >= options.label_min_cos && !near_boundary_end) determined.add(label);
+  }
+  const Tally& tally = determined.run > 0 ? determined : all;
+  const std::array<int, 7>& count = tally.count;
+  line.direction = to_vec3(sum.norm() > 1e-9 ? sum.normalized() : first);
+  int best = 0;
+  for (int v : {2, 3, 5, 6})
+    if (count[v] > count[best]) best = v;
+  line.valence = best;
+  const int min_run = std::max(1, options.min_label_run);
+  line.mixed_3_5 = tally.longest3 >= min_run && tally.longest5 >= min_run;
+}
+
 }  // namespace
 
 std::size_t SingularityGraph::singular_tets() const {
@@ -204,288 +518,17 @@ FaceHolonomy face_holonomy(const TetMesh& mesh, const FrameField& field, TetId t
 
 SingularityGraph detect_singularities(const TetMesh& mesh, const FrameField& field, const SingularityOptions& options) {
   assert(field.size() == mesh.num_vertices());
-  const std::size_t nt = mesh.num_tets(), ne = mesh.num_edges();
   const CubeTables& cube = make_cube_tables();
-
-  // 1. One transition per edge.
-  std::vector<std::uint8_t> edge_element(ne);
-  for (std::size_t e = 0; e < ne; ++e) {
-    const auto ev = mesh.edge_vertices(EdgeId(static_cast<std::uint32_t>(e)));
-    edge_element[e] = static_cast<std::uint8_t>(transport_edge(field, ev[0].index(), ev[1].index(), options, false).element);
-  }
-
-  // 2. Face holonomies: each interior face once, from its lower tet; then copied to the other side.
   SingularityGraph graph;
-  graph.singular_faces.assign(nt, 0);
-  for (std::size_t i = 0; i < nt; ++i) {
-    const TetId t(static_cast<std::uint32_t>(i));
-    for (int f = 0; f < 4; ++f) {
-      const TetId nb = mesh.tet_neighbour(t, f);
-      if (nb.valid() && nb < t) continue;
-      const int g = face_element(mesh, edge_element, cube, t, f);
-      if (cube.angle_deg[g] > options.holonomy_angle_deg) graph.singular_faces[i] |= static_cast<std::uint8_t>(1u << f);
-    }
-  }
-  for (std::size_t i = 0; i < nt; ++i) {
-    const TetId t(static_cast<std::uint32_t>(i));
-    for (int f = 0; f < 4; ++f) {
-      const TetId nb = mesh.tet_neighbour(t, f);
-      if (!nb.valid() || !(nb < t)) continue;
-      if (graph.singular_faces[nb.index()] & (1u << mesh.tet_neighbour_face(t, f)))
-        graph.singular_faces[i] |= static_cast<std::uint8_t>(1u << f);
-    }
-  }
-
-  // 3. Tet classes by the number of singular faces (interior and boundary together).
-  graph.tet_class.assign(nt, TetSingularity::regular);
-  for (std::size_t i = 0; i < nt; ++i) {
-    const std::uint8_t bits = graph.singular_faces[i];
-    if (!bits) continue;
-    const TetId t(static_cast<std::uint32_t>(i));
-    int interior = 0, boundary = 0;
-    for (int f = 0; f < 4; ++f)
-      if (bits & (1u << f)) (mesh.tet_neighbour(t, f).valid() ? interior : boundary)++;
-    TetSingularity c = TetSingularity::point;
-    if (interior + boundary == 2) c = boundary == 0 ? TetSingularity::line : TetSingularity::line_end;
-    else if (interior + boundary == 1) c = TetSingularity::line_end;
-    graph.tet_class[i] = c;
-  }
-  const auto cls = [&](TetId t) { return graph.tet_class[t.index()]; };
-  const auto line_like = [&](TetId t) { return cls(t) == TetSingularity::line || cls(t) == TetSingularity::line_end; };
-
-  // 4. Points: face-adjacent point tets merged, in increasing tet id.
-  graph.tet_point.assign(nt, kNone);
-  for (std::size_t i = 0; i < nt; ++i) {
-    if (graph.tet_class[i] != TetSingularity::point || graph.tet_point[i] != kNone) continue;
-    const std::uint32_t index = static_cast<std::uint32_t>(graph.points.size());
-    SingularPoint point;
-    std::vector<TetId> stack = {TetId(static_cast<std::uint32_t>(i))};
-    graph.tet_point[i] = index;
-    while (!stack.empty()) {
-      const TetId t = stack.back();
-      stack.pop_back();
-      point.tets.push_back(t);
-      for (int f = 0; f < 4; ++f) {
-        const TetId nb = mesh.tet_neighbour(t, f);
-        if (!nb.valid()) {
-          point.boundary = true;
-          continue;
-        }
-        if (cls(nb) == TetSingularity::point && graph.tet_point[nb.index()] == kNone) {
-          graph.tet_point[nb.index()] = index;
-          stack.push_back(nb);
-        }
-      }
-    }
-    std::sort(point.tets.begin(), point.tets.end());
-    Vec3 sum{};
-    for (TetId t : point.tets) sum = sum + mesh.tet_centroid(t);
-    point.position = (1.0 / static_cast<double>(point.tets.size())) * sum;
-    graph.points.push_back(std::move(point));
-  }
-
-  // 5. Lines: chains of line / line_end tets through their singular faces.
-  graph.tet_line.assign(nt, kNone);
-  const auto other_face = [&](TetId t, int entered) {
-    for (int f = 0; f < 4; ++f)
-      if (f != entered && (graph.singular_faces[t.index()] & (1u << f))) return f;
-    return -1;
-  };
-  const auto face_centroid = [&](TetId t, int f) {
-    const auto fv = mesh.tet_face_vertices(t, f);
-    return (1.0 / 3.0) * (mesh.point(fv[0]) + mesh.point(fv[1]) + mesh.point(fv[2]));
-  };
-  const auto point_end = [&](TetId p) {
-    LineEnd end;
-    end.kind = LineEnd::Kind::point;
-    end.point = graph.tet_point[p.index()];
-    end.position = graph.points[end.point].position;
-    return end;
-  };
-  const auto boundary_end = [&](TetId t, int f) {
-    LineEnd end;
-    end.kind = LineEnd::Kind::boundary;
-    end.position = face_centroid(t, f);
-    return end;
-  };
-  const auto open_end = [&](TetId t) {
-    LineEnd end;
-    end.kind = LineEnd::Kind::open;
-    end.position = mesh.tet_centroid(t);
-    return end;
-  };
-
-  struct Chain {
-    std::vector<TetId> tets;
-    std::vector<ChainFace> faces;
-  };
-  // Appends `first` (entered through its local face `entered`, -1 for none) and what follows.
-  const auto follow = [&](Chain& chain, TetId first, int entered, TetId loop_start, std::uint32_t line) -> LineEnd {
-    TetId cur = first;
-    int in = entered;
-    for (;;) {
-      chain.tets.push_back(cur);
-      graph.tet_line[cur.index()] = line;
-      const int out = other_face(cur, in);
-      if (out < 0) return open_end(cur);
-      chain.faces.push_back({cur, out, 1, static_cast<int>(chain.tets.size()) - 1});
-      const TetId nb = mesh.tet_neighbour(cur, out);
-      if (!nb.valid()) return boundary_end(cur, out);
-      if (cls(nb) == TetSingularity::point) return point_end(nb);
-      if (nb == loop_start) {
-        LineEnd end;
-        end.kind = LineEnd::Kind::loop;
-        end.position = mesh.tet_centroid(loop_start);
-        return end;
-      }
-      if (!line_like(nb) || graph.tet_line[nb.index()] != kNone) return open_end(cur);  // broken invariant guard
-      in = mesh.tet_neighbour_face(cur, out);
-      cur = nb;
-    }
-  };
-
-  std::vector<Chain> chains;
-  const auto add_line = [&](Chain&& chain, const LineEnd& e0, const LineEnd& e1) {
-    SingularLine line;
-    line.ends = {e0, e1};
-    line.tets = std::move(chain.tets);
-    graph.lines.push_back(std::move(line));
-    chains.push_back(std::move(chain));
-  };
-
-  // 5a. From line ends (a boundary face first, so the chain runs inwards).
-  for (std::size_t i = 0; i < nt; ++i) {
-    const TetId t(static_cast<std::uint32_t>(i));
-    if (cls(t) != TetSingularity::line_end || graph.tet_line[i] != kNone) continue;
-    const std::uint32_t index = static_cast<std::uint32_t>(graph.lines.size());
-    Chain chain;
-    int start = -1;
-    for (int f = 0; f < 4 && start < 0; ++f)
-      if ((graph.singular_faces[i] & (1u << f)) && !mesh.tet_neighbour(t, f).valid()) start = f;
-    LineEnd e0 = open_end(t);
-    if (start >= 0) {
-      e0 = boundary_end(t, start);
-      chain.faces.push_back({t, start, -1, -1});
-    }
-    const LineEnd e1 = follow(chain, t, start, TetId::invalid(), index);
-    add_line(std::move(chain), e0, e1);
-  }
-  // 5b. From points.
-  for (std::size_t i = 0; i < nt; ++i) {
-    const TetId p(static_cast<std::uint32_t>(i));
-    if (cls(p) != TetSingularity::point) continue;
-    for (int f = 0; f < 4; ++f) {
-      if (!(graph.singular_faces[i] & (1u << f))) continue;
-      const TetId nb = mesh.tet_neighbour(p, f);
-      if (!nb.valid() || !line_like(nb) || graph.tet_line[nb.index()] != kNone) continue;
-      const std::uint32_t index = static_cast<std::uint32_t>(graph.lines.size());
-      Chain chain;
-      chain.faces.push_back({p, f, 1, -1});
-      const LineEnd e1 = follow(chain, nb, mesh.tet_neighbour_face(p, f), TetId::invalid(), index);
-      add_line(std::move(chain), point_end(p), e1);
-    }
-  }
-  // 5c. Loops: what is left.
-  for (std::size_t i = 0; i < nt; ++i) {
-    const TetId t(static_cast<std::uint32_t>(i));
-    if (!line_like(t) || graph.tet_line[i] != kNone) continue;
-    const std::uint32_t index = static_cast<std::uint32_t>(graph.lines.size());
-    Chain chain;
-    const LineEnd e1 = follow(chain, t, -1, t, index);
-    const LineEnd e0 = e1.kind == LineEnd::Kind::loop ? e1 : open_end(t);
-    add_line(std::move(chain), e0, e1);
-  }
-
-  // 6. Per line: points' incidences, length, direction and valence from its faces.
+  mark_singular_faces(mesh, edge_transitions(mesh, field, options), cube, options, graph);
+  classify_tets(mesh, graph);
+  collect_points(mesh, graph);
+  const std::vector<Chain> chains = LineTracer(mesh, graph).trace();
   for (std::uint32_t li = 0; li < graph.lines.size(); ++li) {
     SingularLine& line = graph.lines[li];
     for (const LineEnd& end : line.ends)
       if (end.kind == LineEnd::Kind::point) graph.points[end.point].lines.push_back(li);
-
-    Vec3 prev = line.ends[0].position;
-    for (TetId t : line.tets) {
-      const Vec3 c = mesh.tet_centroid(t);
-      line.length += norm(c - prev);
-      prev = c;
-    }
-    line.length += norm(line.ends[1].position - prev);
-
-    // Labels against the local tangent of the chain (a window of tets around the face), not the
-    // face normal: the chain of tets zigzags, and a face it crosses sideways has a normal nearly
-    // orthogonal to the line, which would make the sign of a.n noise.
-    const bool loop = line.ends[0].kind == LineEnd::Kind::loop;
-    std::vector<Vec3> polyline;  // non-loop: ends[0], centroids, ends[1]; loop: the centroids
-    if (!loop) polyline.push_back(line.ends[0].position);
-    for (TetId t : line.tets) polyline.push_back(mesh.tet_centroid(t));
-    if (!loop) polyline.push_back(line.ends[1].position);
-    const int np = static_cast<int>(polyline.size());
-    const int window = std::max(0, options.tangent_window);
-    const auto tangent = [&](int segment) {  // the face lies on polyline[segment] -> polyline[segment + 1]
-      Vec3 d{};
-      if (loop) {
-        const int w = std::min(window, (np - 1) / 2);
-        d = polyline[((segment + 1 + w) % np + np) % np] - polyline[((segment - w) % np + np) % np];
-      } else {
-        d = polyline[std::min(segment + 1 + window, np - 1)] - polyline[std::max(segment - window, 0)];
-      }
-      return to_eigen(normalized(d));
-    };
-
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero(), first = Eigen::Vector3d::Zero();
-    // Label counts and longest runs of consecutive 3 (resp. 5) labels, over the determined faces
-    // and over all faces (the fallback when none is determined).
-    struct Tally {
-      std::array<int, 7> count{};
-      int run_label = -1, run = 0, longest3 = 0, longest5 = 0;
-      void add(int label) {
-        count[label]++;
-        run = label == run_label ? run + 1 : 1;
-        run_label = label;
-        if (label == 3) longest3 = std::max(longest3, run);
-        if (label == 5) longest5 = std::max(longest5, run);
-      }
-    } determined, all;
-    for (const ChainFace& cf : chains[li].faces) {
-      TetId owner = cf.tet;
-      int local = cf.local;
-      const TetId nb = mesh.tet_neighbour(cf.tet, cf.local);
-      if (nb.valid() && nb < cf.tet) {
-        owner = nb;
-        local = mesh.tet_neighbour_face(cf.tet, cf.local);
-      }
-      Eigen::Vector3d turn;
-      const FaceHolonomy h = face_holonomy_impl(mesh, field, cube, owner, local, options, &turn);
-      // With the loop oriented along the chain: W = +angle about axis_chain, turn_chain.
-      const double orientation = owner == cf.tet ? cf.sign : -cf.sign;
-      const Eigen::Vector3d axis_chain = orientation * to_eigen(h.axis);
-      const Eigen::Vector3d turn_chain = orientation * turn;
-      const int segment = loop ? cf.before : cf.before + 1;
-      Eigen::Vector3d t = tangent(segment);
-      if (t.squaredNorm() == 0) t = orientation * to_eigen(h.normal);
-      const double cosine = axis_chain.dot(t);
-      const Eigen::Vector3d along = cosine >= 0 ? axis_chain : Eigen::Vector3d(-axis_chain);
-      sum += along;
-      if (first.squaredNorm() == 0) first = along;
-      int label = 0;
-      if (std::abs(h.angle_deg - 90) < 1) label = cosine > 0 ? 3 : 5;
-      else if (std::abs(h.angle_deg - 180) < 1) label = turn_chain.dot(along) >= 0 ? 2 : 6;
-      all.add(label);
-      // Near a boundary end the chain often hooks into the surface (at a concave edge): its
-      // tangent there says little about the line.
-      const int nseg = np - 1;
-      const bool near_boundary_end = (line.ends[0].kind == LineEnd::Kind::boundary && segment <= window) ||
-                                     (line.ends[1].kind == LineEnd::Kind::boundary && segment >= nseg - 1 - window);
-      if (std::abs(cosine) >= options.label_min_cos && !near_boundary_end) determined.add(label);
-    }
-    const Tally& tally = determined.run > 0 ? determined : all;
-    const std::array<int, 7>& count = tally.count;
-    line.direction = to_vec3(sum.norm() > 1e-9 ? sum.normalized() : first);
-    int best = 0;
-    for (int v : {2, 3, 5, 6})
-      if (count[v] > count[best]) best = v;
-    line.valence = best;
-    const int min_run = std::max(1, options.min_label_run);
-    line.mixed_3_5 = tally.longest3 >= min_run && tally.longest5 >= min_run;
+    describe_line(mesh, field, cube, options, chains[li], line);
   }
   merge_junction_links(mesh, graph, options);
   mark_spurious_features(mesh, graph, options);
