@@ -62,18 +62,10 @@ void small_sort(T* first, T* last) {
   }
 }
 
-}  // namespace
-
-Expected<TetMeshBuildResult> build_tet_mesh(std::vector<Vec3> points, std::vector<std::array<std::uint32_t, 4>> tets,
-                                            const TetMeshBuildOptions& options) {
+// Phases 1-3: finite coordinates, some tets, indices in range, no repeated vertex in a tet.
+Status check_input(const std::vector<Vec3>& points, const std::vector<std::array<std::uint32_t, 4>>& tets) {
   const std::size_t nv = points.size();
   const std::size_t nt = tets.size();
-
-  // Ids are 32-bit with the max value reserved as invalid; 6 * #T must fit for the edge slots.
-  if (nv >= kInvalid) return input_error(fmt::format("the mesh has too many vertices ({})", nv));
-  if (nt >= kInvalid / 6) return input_error(fmt::format("the mesh has too many tets ({})", nt));
-
-  // 1. Finite coordinates.
   for (std::size_t i = 0; i < nv; ++i) {
     const Vec3& p = points[i];
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
@@ -81,7 +73,6 @@ Expected<TetMeshBuildResult> build_tet_mesh(std::vector<Vec3> points, std::vecto
   }
   if (nt == 0) return input_error("the mesh has no tets");
 
-  // 2. Indices in range.
   for (std::size_t t = 0; t < nt; ++t) {
     for (std::uint32_t v : tets[t]) {
       if (v >= nv)
@@ -90,7 +81,6 @@ Expected<TetMeshBuildResult> build_tet_mesh(std::vector<Vec3> points, std::vecto
     }
   }
 
-  // 3. Repeated vertices.
   for (std::size_t t = 0; t < nt; ++t) {
     const auto& v = tets[t];
     for (int i = 0; i < 4; ++i)
@@ -99,12 +89,12 @@ Expected<TetMeshBuildResult> build_tet_mesh(std::vector<Vec3> points, std::vecto
           return input_error(fmt::format("tet {} repeats vertex {} (vertices {} {} {} {})", t, v[i], v[0], v[1],
                                          v[2], v[3]));
   }
+  return Ok{};
+}
 
-  TetMeshBuildResult result;
-  TetMesh& m = result.mesh;
-
+std::array<double, 6> bounding_box_of(const std::vector<Vec3>& points) {
   std::array<double, 6> bbox = {0, 0, 0, 0, 0, 0};
-  if (nv > 0) {
+  if (!points.empty()) {
     bbox = {points[0][0], points[0][1], points[0][2], points[0][0], points[0][1], points[0][2]};
     for (const Vec3& p : points)
       for (int k = 0; k < 3; ++k) {
@@ -112,11 +102,15 @@ Expected<TetMeshBuildResult> build_tet_mesh(std::vector<Vec3> points, std::vecto
         bbox[k + 3] = std::max(bbox[k + 3], p[k]);
       }
   }
+  return bbox;
+}
 
-  // 4. Degenerate and negative tets: flat relative to their own edges (tet_shape.h), whatever the
-  // part's size or the mesh size.
+// Phase 4: degenerate and negative tets, flat relative to their own edges (tet_shape.h), whatever
+// the part's size or the mesh size. Flips the negative ones when asked; returns the total volume.
+Expected<double> check_shapes(const std::vector<Vec3>& points, std::vector<std::array<std::uint32_t, 4>>& tets,
+                              const TetMeshBuildOptions& options, std::size_t& flipped_tets) {
   double total_volume = 0;
-  for (std::size_t t = 0; t < nt; ++t) {
+  for (std::size_t t = 0; t < tets.size(); ++t) {
     auto& v = tets[t];
     const double vol = signed_tet_volume(points[v[0]], points[v[1]], points[v[2]], points[v[3]]);
     const double shape = tet_shape(points[v[0]], points[v[1]], points[v[2]], points[v[3]]);
@@ -130,10 +124,215 @@ Expected<TetMeshBuildResult> build_tet_mesh(std::vector<Vec3> points, std::vecto
       if (!options.fix_orientation)
         return input_error(fmt::format("{} is negatively oriented (volume {})", tet_text(t, v), vol));
       std::swap(v[2], v[3]);
-      ++result.flipped_tets;
+      ++flipped_tets;
     }
     total_volume += std::abs(vol);
   }
+  return total_volume;
+}
+
+// Phase 5: faces, bucketed by lowest vertex, buckets sorted by (b, c, slot); equal keys are the same
+// face. `scratch` holds 4 * #T FaceRecords; `counts` has #V entries. tv: #T by 4.
+Status build_face_adjacency(const std::uint32_t* tv, std::size_t nt, std::size_t nv, std::byte* scratch,
+                            std::vector<std::uint32_t>& counts, std::vector<std::uint32_t>& neighbours,
+                            std::vector<std::int8_t>& neighbour_face) {
+  auto face_key = [tv](std::size_t s, std::uint32_t& a, std::uint32_t& b, std::uint32_t& c) {
+    const std::uint32_t* v = tv + 4 * (s / 4);
+    const auto& f = kLocalFaceVertices[s % 4];
+    a = v[f[0]], b = v[f[1]], c = v[f[2]];
+    sort3(a, b, c);
+  };
+  std::fill(counts.begin(), counts.end(), 0);
+  for (std::size_t s = 0; s < 4 * nt; ++s) {
+    std::uint32_t a, b, c;
+    face_key(s, a, b, c);
+    ++counts[a];
+  }
+  const std::vector<std::uint32_t> offsets = prefix_offsets(counts);
+  auto* faces = reinterpret_cast<FaceRecord*>(scratch);
+  std::copy(offsets.begin(), offsets.end() - 1, counts.begin());  // reuse as fill cursors
+  for (std::size_t s = 0; s < 4 * nt; ++s) {
+    std::uint32_t a, b, c;
+    face_key(s, a, b, c);
+    faces[counts[a]++] = {b, c, static_cast<std::uint32_t>(s)};
+  }
+
+  neighbours.assign(4 * nt, kInvalid);
+  neighbour_face.assign(4 * nt, -1);
+
+  // The first problem of each kind in face order; duplicates are reported before sharing.
+  std::string duplicate_error, sharing_error;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> group;  // (opposite vertex, tet) in large groups
+  for (std::size_t a = 0; a < nv; ++a) {
+    FaceRecord* first = faces + offsets[a];
+    FaceRecord* last = faces + offsets[a + 1];
+    small_sort(first, last);
+    for (FaceRecord* g = first; g < last;) {
+      FaceRecord* e = g + 1;
+      while (e < last && e->b == g->b && e->c == g->c) ++e;
+      const std::size_t k = static_cast<std::size_t>(e - g);
+      if (k == 2) {
+        const std::uint32_t x = g[0].slot, y = g[1].slot;
+        if (tv[x] == tv[y]) {  // same face and same opposite vertex: the same tet twice
+          if (duplicate_error.empty())
+            duplicate_error = fmt::format("tet {} duplicates tet {} (same vertices)", y / 4, x / 4);
+        } else {
+          neighbours[x] = y / 4;
+          neighbour_face[x] = static_cast<std::int8_t>(y % 4);
+          neighbours[y] = x / 4;
+          neighbour_face[y] = static_cast<std::int8_t>(x % 4);
+        }
+      } else if (k > 2) {
+        if (duplicate_error.empty()) {
+          group.clear();
+          for (FaceRecord* r = g; r < e; ++r) group.emplace_back(tv[r->slot], r->slot / 4);
+          std::sort(group.begin(), group.end());
+          for (std::size_t i = 1; i < group.size() && duplicate_error.empty(); ++i)
+            if (group[i].first == group[i - 1].first)
+              duplicate_error = fmt::format("tet {} duplicates tet {} (same vertices)", group[i].second,
+                                            group[i - 1].second);
+        }
+        if (sharing_error.empty()) {
+          std::string list;
+          for (FaceRecord* r = g; r < e; ++r) list += fmt::format("{}{}", r == g ? "" : ", ", r->slot / 4);
+          sharing_error = fmt::format("face ({}, {}, {}) is shared by {} tets ({}): the mesh is not manifold", a,
+                                      g->b, g->c, k, list);
+        }
+      }
+      g = e;
+    }
+  }
+  if (!duplicate_error.empty()) return input_error(std::move(duplicate_error));
+  if (!sharing_error.empty()) return input_error(std::move(sharing_error));
+  return Ok{};
+}
+
+// Phase 6: edges, bucketed by lower vertex, buckets sorted by (higher vertex, 6 * tet + local edge).
+// Edge ids follow (lower, higher) order, each edge's tets come out ascending, and record r of the
+// sorted order is entry r of edge_tets. `scratch` holds 6 * #T u64; `counts` has #V entries.
+void build_edges(const std::uint32_t* tv, std::size_t nt, std::size_t nv, std::byte* scratch,
+                 std::vector<std::uint32_t>& counts, std::vector<std::uint32_t>& edge_vertices,
+                 std::vector<std::uint32_t>& edge_tets_offsets, std::vector<TetId>& edge_tets,
+                 std::vector<std::uint32_t>& tet_edges) {
+  std::fill(counts.begin(), counts.end(), 0);
+  for (std::size_t t = 0; t < nt; ++t)
+    for (const auto& le : kLocalEdgeVertices) ++counts[std::min(tv[4 * t + le[0]], tv[4 * t + le[1]])];
+  const std::vector<std::uint32_t> offsets = prefix_offsets(counts);
+  std::copy(offsets.begin(), offsets.end() - 1, counts.begin());
+  auto* records = reinterpret_cast<std::uint64_t*>(scratch);
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int j = 0; j < 6; ++j) {
+      const std::uint32_t p = tv[4 * t + kLocalEdgeVertices[j][0]], q = tv[4 * t + kLocalEdgeVertices[j][1]];
+      records[counts[std::min(p, q)]++] = (std::uint64_t{std::max(p, q)} << 32) | (6 * t + j);
+    }
+
+  // Sort and count first so the edge arrays are allocated once, at their final size.
+  std::size_t ne = 0;
+  for (std::size_t a = 0; a < nv; ++a) {
+    std::uint64_t* first = records + offsets[a];
+    std::uint64_t* last = records + offsets[a + 1];
+    small_sort(first, last);
+    for (std::uint64_t* r = first; r < last; ++r) ne += r == first || (*r >> 32) != (*(r - 1) >> 32);
+  }
+  edge_vertices.resize(2 * ne);
+  edge_tets_offsets.resize(ne + 1);
+  edge_tets.resize(6 * nt);
+  tet_edges.resize(6 * nt);
+  std::size_t e = 0;
+  for (std::size_t a = 0; a < nv; ++a)
+    for (std::size_t r = offsets[a]; r < offsets[a + 1]; ++r) {
+      const auto b = static_cast<std::uint32_t>(records[r] >> 32);
+      const auto slot = static_cast<std::uint32_t>(records[r] & 0xffffffffu);
+      if (r == offsets[a] || b != static_cast<std::uint32_t>(records[r - 1] >> 32)) {
+        edge_vertices[2 * e] = static_cast<std::uint32_t>(a);
+        edge_vertices[2 * e + 1] = b;
+        edge_tets_offsets[e] = static_cast<std::uint32_t>(r);
+        ++e;
+      }
+      tet_edges[slot] = static_cast<std::uint32_t>(e - 1);
+      edge_tets[r] = TetId(slot / 6);
+    }
+  edge_tets_offsets[ne] = static_cast<std::uint32_t>(6 * nt);
+}
+
+// Phase 7: vertex -> tets and vertex -> edges (CSR), filled in id order so each list is sorted.
+void build_vertex_adjacency(const std::uint32_t* tv, std::size_t nt, std::vector<std::uint32_t>& counts,
+                            const std::vector<std::uint32_t>& edge_vertices,
+                            std::vector<std::uint32_t>& vertex_tets_offsets, std::vector<TetId>& vertex_tets,
+                            std::vector<std::uint32_t>& vertex_edges_offsets, std::vector<EdgeId>& vertex_edges) {
+  std::fill(counts.begin(), counts.end(), 0);
+  for (std::size_t s = 0; s < 4 * nt; ++s) ++counts[tv[s]];
+  vertex_tets_offsets = prefix_offsets(counts);
+  std::copy(vertex_tets_offsets.begin(), vertex_tets_offsets.end() - 1, counts.begin());
+  vertex_tets.resize(4 * nt);
+  for (std::size_t s = 0; s < 4 * nt; ++s) vertex_tets[counts[tv[s]]++] = TetId(static_cast<std::uint32_t>(s / 4));
+
+  const std::size_t ne = edge_vertices.size() / 2;
+  std::fill(counts.begin(), counts.end(), 0);
+  for (std::uint32_t v : edge_vertices) ++counts[v];
+  vertex_edges_offsets = prefix_offsets(counts);
+  std::copy(vertex_edges_offsets.begin(), vertex_edges_offsets.end() - 1, counts.begin());
+  vertex_edges.resize(2 * ne);
+  for (std::size_t e = 0; e < ne; ++e)
+    for (int k = 0; k < 2; ++k)
+      vertex_edges[counts[edge_vertices[2 * e + k]]++] = EdgeId(static_cast<std::uint32_t>(e));
+}
+
+// Phase 8: boundary faces in (tet, local face) order, and which vertices lie on them.
+void build_boundary_faces(const std::uint32_t* tv, std::size_t nt, std::size_t nv,
+                          const std::vector<std::uint32_t>& neighbours, std::vector<std::uint32_t>& face_vertices,
+                          std::vector<std::uint32_t>& face_tet, std::vector<std::int8_t>& face_local,
+                          std::vector<std::uint8_t>& is_boundary_vertex) {
+  is_boundary_vertex.assign(nv, 0);
+  const auto nb = static_cast<std::size_t>(std::count(neighbours.begin(), neighbours.end(), kInvalid));
+  face_vertices.reserve(3 * nb);
+  face_tet.reserve(nb);
+  face_local.reserve(nb);
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int i = 0; i < 4; ++i) {
+      if (neighbours[4 * t + i] != kInvalid) continue;
+      for (int k : kLocalFaceVertices[i]) {
+        face_vertices.push_back(tv[4 * t + k]);
+        is_boundary_vertex[tv[4 * t + k]] = 1;
+      }
+      face_tet.push_back(static_cast<std::uint32_t>(t));
+      face_local.push_back(static_cast<std::int8_t>(i));
+    }
+}
+
+// Unreferenced vertices stay (ids are the caller's) but are worth a warning.
+void warn_unreferenced(const std::vector<std::uint32_t>& vertex_tets_offsets, TetMeshBuildResult& result) {
+  const std::size_t nv = vertex_tets_offsets.size() - 1;
+  std::size_t first_unreferenced = nv;
+  for (std::size_t v = 0; v < nv; ++v)
+    if (vertex_tets_offsets[v] == vertex_tets_offsets[v + 1]) {
+      if (result.unreferenced_vertices == 0) first_unreferenced = v;
+      ++result.unreferenced_vertices;
+    }
+  if (result.unreferenced_vertices > 0)
+    result.warnings.push_back(fmt::format("{} unreferenced {} (the first is vertex {}): kept, but in no tet",
+                                          result.unreferenced_vertices,
+                                          result.unreferenced_vertices == 1 ? "vertex" : "vertices",
+                                          first_unreferenced));
+}
+
+}  // namespace
+
+Expected<TetMeshBuildResult> build_tet_mesh(std::vector<Vec3> points, std::vector<std::array<std::uint32_t, 4>> tets,
+                                            const TetMeshBuildOptions& options) {
+  const std::size_t nv = points.size();
+  const std::size_t nt = tets.size();
+
+  // Ids are 32-bit with the max value reserved as invalid; 6 * #T must fit for the edge slots.
+  if (nv >= kInvalid) return input_error(fmt::format("the mesh has too many vertices ({})", nv));
+  if (nt >= kInvalid / 6) return input_error(fmt::format("the mesh has too many tets ({})", nt));
+  if (Status checked = check_input(points, tets); !checked) return checked.error();
+
+  TetMeshBuildResult result;
+  TetMesh& m = result.mesh;
+  const std::array<double, 6> bbox = bounding_box_of(points);
+  const Expected<double> total_volume = check_shapes(points, tets, options, result.flipped_tets);
+  if (!total_volume) return total_volume.error();
 
   m.tet_vertices_.resize(4 * nt);
   for (std::size_t t = 0; t < nt; ++t)
@@ -146,178 +345,21 @@ Expected<TetMeshBuildResult> build_tet_mesh(std::vector<Vec3> points, std::vecto
   // memory (page faults) is a large part of the cost. 4 * 12 bytes == 6 * 8 bytes per tet.
   static_assert(sizeof(FaceRecord) == 12 && 4 * sizeof(FaceRecord) == 6 * sizeof(std::uint64_t));
   std::unique_ptr<std::byte[]> scratch(new std::byte[6 * nt * sizeof(std::uint64_t)]);
-  std::vector<std::uint32_t> counts(nv), offsets;
-
-  // 5. Faces: bucket by lowest vertex, sort buckets by (b, c, slot); equal keys are the same face.
-  {
-    auto face_key = [tv](std::size_t s, std::uint32_t& a, std::uint32_t& b, std::uint32_t& c) {
-      const std::uint32_t* v = tv + 4 * (s / 4);
-      const auto& f = kLocalFaceVertices[s % 4];
-      a = v[f[0]], b = v[f[1]], c = v[f[2]];
-      sort3(a, b, c);
-    };
-    std::fill(counts.begin(), counts.end(), 0);
-    for (std::size_t s = 0; s < 4 * nt; ++s) {
-      std::uint32_t a, b, c;
-      face_key(s, a, b, c);
-      ++counts[a];
-    }
-    offsets = prefix_offsets(counts);
-    auto* faces = reinterpret_cast<FaceRecord*>(scratch.get());
-    std::copy(offsets.begin(), offsets.end() - 1, counts.begin());  // reuse as fill cursors
-    for (std::size_t s = 0; s < 4 * nt; ++s) {
-      std::uint32_t a, b, c;
-      face_key(s, a, b, c);
-      faces[counts[a]++] = {b, c, static_cast<std::uint32_t>(s)};
-    }
-
-    m.tet_neighbours_.assign(4 * nt, kInvalid);
-    m.tet_neighbour_face_.assign(4 * nt, -1);
-
-    // The first problem of each kind in face order; duplicates are reported before sharing.
-    std::string duplicate_error, sharing_error;
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> group;  // (opposite vertex, tet) in large groups
-    for (std::size_t a = 0; a < nv; ++a) {
-      FaceRecord* first = faces + offsets[a];
-      FaceRecord* last = faces + offsets[a + 1];
-      small_sort(first, last);
-      for (FaceRecord* g = first; g < last;) {
-        FaceRecord* e = g + 1;
-        while (e < last && e->b == g->b && e->c == g->c) ++e;
-        const std::size_t k = static_cast<std::size_t>(e - g);
-        if (k == 2) {
-          const std::uint32_t x = g[0].slot, y = g[1].slot;
-          if (tv[x] == tv[y]) {  // same face and same opposite vertex: the same tet twice
-            if (duplicate_error.empty())
-              duplicate_error = fmt::format("tet {} duplicates tet {} (same vertices)", y / 4, x / 4);
-          } else {
-            m.tet_neighbours_[x] = y / 4;
-            m.tet_neighbour_face_[x] = static_cast<std::int8_t>(y % 4);
-            m.tet_neighbours_[y] = x / 4;
-            m.tet_neighbour_face_[y] = static_cast<std::int8_t>(x % 4);
-          }
-        } else if (k > 2) {
-          if (duplicate_error.empty()) {
-            group.clear();
-            for (FaceRecord* r = g; r < e; ++r) group.emplace_back(tv[r->slot], r->slot / 4);
-            std::sort(group.begin(), group.end());
-            for (std::size_t i = 1; i < group.size() && duplicate_error.empty(); ++i)
-              if (group[i].first == group[i - 1].first)
-                duplicate_error = fmt::format("tet {} duplicates tet {} (same vertices)", group[i].second,
-                                              group[i - 1].second);
-          }
-          if (sharing_error.empty()) {
-            std::string list;
-            for (FaceRecord* r = g; r < e; ++r) list += fmt::format("{}{}", r == g ? "" : ", ", r->slot / 4);
-            sharing_error = fmt::format("face ({}, {}, {}) is shared by {} tets ({}): the mesh is not manifold", a,
-                                        g->b, g->c, k, list);
-          }
-        }
-        g = e;
-      }
-    }
-    if (!duplicate_error.empty()) return input_error(std::move(duplicate_error));
-    if (!sharing_error.empty()) return input_error(std::move(sharing_error));
-  }
-
-  // 6. Edges: bucket by lower vertex, sort buckets by (higher vertex, 6 * tet + local edge). Edge ids
-  // follow (lower, higher) order, each edge's tets come out ascending, and record r of the sorted
-  // order is entry r of edge_tets_.
-  std::size_t ne = 0;
-  {
-    std::fill(counts.begin(), counts.end(), 0);
-    for (std::size_t t = 0; t < nt; ++t)
-      for (const auto& le : kLocalEdgeVertices) ++counts[std::min(tv[4 * t + le[0]], tv[4 * t + le[1]])];
-    offsets = prefix_offsets(counts);
-    std::copy(offsets.begin(), offsets.end() - 1, counts.begin());
-    auto* records = reinterpret_cast<std::uint64_t*>(scratch.get());
-    for (std::size_t t = 0; t < nt; ++t)
-      for (int j = 0; j < 6; ++j) {
-        const std::uint32_t p = tv[4 * t + kLocalEdgeVertices[j][0]], q = tv[4 * t + kLocalEdgeVertices[j][1]];
-        records[counts[std::min(p, q)]++] = (std::uint64_t{std::max(p, q)} << 32) | (6 * t + j);
-      }
-
-    // Sort and count first so the edge arrays are allocated once, at their final size.
-    for (std::size_t a = 0; a < nv; ++a) {
-      std::uint64_t* first = records + offsets[a];
-      std::uint64_t* last = records + offsets[a + 1];
-      small_sort(first, last);
-      for (std::uint64_t* r = first; r < last; ++r) ne += r == first || (*r >> 32) != (*(r - 1) >> 32);
-    }
-    m.edge_vertices_.resize(2 * ne);
-    m.edge_tets_offsets_.resize(ne + 1);
-    m.edge_tets_.resize(6 * nt);
-    m.tet_edges_.resize(6 * nt);
-    std::size_t e = 0;
-    for (std::size_t a = 0; a < nv; ++a)
-      for (std::size_t r = offsets[a]; r < offsets[a + 1]; ++r) {
-        const auto b = static_cast<std::uint32_t>(records[r] >> 32);
-        const auto slot = static_cast<std::uint32_t>(records[r] & 0xffffffffu);
-        if (r == offsets[a] || b != static_cast<std::uint32_t>(records[r - 1] >> 32)) {
-          m.edge_vertices_[2 * e] = static_cast<std::uint32_t>(a);
-          m.edge_vertices_[2 * e + 1] = b;
-          m.edge_tets_offsets_[e] = static_cast<std::uint32_t>(r);
-          ++e;
-        }
-        m.tet_edges_[slot] = static_cast<std::uint32_t>(e - 1);
-        m.edge_tets_[r] = TetId(slot / 6);
-      }
-    m.edge_tets_offsets_[ne] = static_cast<std::uint32_t>(6 * nt);
-  }
+  std::vector<std::uint32_t> counts(nv);
+  if (Status faces = build_face_adjacency(tv, nt, nv, scratch.get(), counts, m.tet_neighbours_, m.tet_neighbour_face_);
+      !faces)
+    return faces.error();
+  build_edges(tv, nt, nv, scratch.get(), counts, m.edge_vertices_, m.edge_tets_offsets_, m.edge_tets_, m.tet_edges_);
   scratch.reset();
-
-  // 7. Vertex -> tets and vertex -> edges, filled in id order so each list is sorted.
-  {
-    std::fill(counts.begin(), counts.end(), 0);
-    for (std::size_t s = 0; s < 4 * nt; ++s) ++counts[tv[s]];
-    m.vertex_tets_offsets_ = prefix_offsets(counts);
-    std::copy(m.vertex_tets_offsets_.begin(), m.vertex_tets_offsets_.end() - 1, counts.begin());
-    m.vertex_tets_.resize(4 * nt);
-    for (std::size_t s = 0; s < 4 * nt; ++s) m.vertex_tets_[counts[tv[s]]++] = TetId(static_cast<std::uint32_t>(s / 4));
-
-    std::fill(counts.begin(), counts.end(), 0);
-    for (std::uint32_t v : m.edge_vertices_) ++counts[v];
-    m.vertex_edges_offsets_ = prefix_offsets(counts);
-    std::copy(m.vertex_edges_offsets_.begin(), m.vertex_edges_offsets_.end() - 1, counts.begin());
-    m.vertex_edges_.resize(2 * ne);
-    for (std::size_t e = 0; e < ne; ++e)
-      for (int k = 0; k < 2; ++k)
-        m.vertex_edges_[counts[m.edge_vertices_[2 * e + k]]++] = EdgeId(static_cast<std::uint32_t>(e));
-  }
-
-  // 8. Boundary faces in (tet, local face) order.
-  m.is_boundary_vertex_.assign(nv, 0);
-  const auto nb = static_cast<std::size_t>(std::count(m.tet_neighbours_.begin(), m.tet_neighbours_.end(), kInvalid));
-  m.boundary_face_vertices_.reserve(3 * nb);
-  m.boundary_face_tet_.reserve(nb);
-  m.boundary_face_local_.reserve(nb);
-  for (std::size_t t = 0; t < nt; ++t)
-    for (int i = 0; i < 4; ++i) {
-      if (m.tet_neighbours_[4 * t + i] != kInvalid) continue;
-      for (int k : kLocalFaceVertices[i]) {
-        m.boundary_face_vertices_.push_back(tv[4 * t + k]);
-        m.is_boundary_vertex_[tv[4 * t + k]] = 1;
-      }
-      m.boundary_face_tet_.push_back(static_cast<std::uint32_t>(t));
-      m.boundary_face_local_.push_back(static_cast<std::int8_t>(i));
-    }
-
-  // Unreferenced vertices stay (ids are the caller's) but are worth a warning.
-  std::size_t first_unreferenced = nv;
-  for (std::size_t v = 0; v < nv; ++v)
-    if (m.vertex_tets_offsets_[v] == m.vertex_tets_offsets_[v + 1]) {
-      if (result.unreferenced_vertices == 0) first_unreferenced = v;
-      ++result.unreferenced_vertices;
-    }
-  if (result.unreferenced_vertices > 0)
-    result.warnings.push_back(fmt::format("{} unreferenced {} (the first is vertex {}): kept, but in no tet",
-                                          result.unreferenced_vertices,
-                                          result.unreferenced_vertices == 1 ? "vertex" : "vertices",
-                                          first_unreferenced));
+  build_vertex_adjacency(tv, nt, counts, m.edge_vertices_, m.vertex_tets_offsets_, m.vertex_tets_,
+                         m.vertex_edges_offsets_, m.vertex_edges_);
+  build_boundary_faces(tv, nt, nv, m.tet_neighbours_, m.boundary_face_vertices_, m.boundary_face_tet_,
+                       m.boundary_face_local_, m.is_boundary_vertex_);
+  warn_unreferenced(m.vertex_tets_offsets_, result);
 
   m.points_ = std::move(points);
   m.bbox_ = bbox;
-  m.total_volume_ = total_volume;
+  m.total_volume_ = *total_volume;
   return result;
 }
 
