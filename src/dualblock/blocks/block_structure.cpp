@@ -430,6 +430,153 @@ void outside_problems(const TetLocator& locator, const BoundaryProjector& projec
   }
 }
 
+// One block per topology block, its nodes the zones' primal nodes (same index).
+void blocks_from_topology(const BlockTopology& topology, BlockStructure& out) {
+  for (const TopologyBlock& t : topology.blocks) {
+    Block block;
+    block.dual_node = t.dual_node;
+    block.nodes = t.zones;  // a primal node per zone, same index
+    std::array<Vec3, 8> corners;
+    for (int i = 0; i < 8; ++i) corners[i] = out.nodes[block.nodes[i]].position;
+    block.min_corner_jacobian = hex_min_scaled_jacobian(corners);
+    out.blocks.push_back(block);
+  }
+}
+
+// The blocks' faces and edges, shared by key; a face of more than two blocks is a conformity problem.
+void collect_faces_and_edges(BlockStructure& out) {
+  std::map<std::array<std::uint32_t, 4>, std::uint32_t> face_index;
+  std::map<std::array<std::uint32_t, 2>, std::uint32_t> edge_index;
+  for (std::uint32_t b = 0; b < out.blocks.size(); ++b) {
+    const Block& block = out.blocks[b];
+    for (const auto& f : kHexFaces) {
+      std::array<std::uint32_t, 4> nodes{block.nodes[f[0]], block.nodes[f[1]], block.nodes[f[2]], block.nodes[f[3]]};
+      auto key = nodes;
+      std::sort(key.begin(), key.end());
+      auto [it, inserted] = face_index.try_emplace(key, static_cast<std::uint32_t>(out.faces.size()));
+      if (inserted) {
+        BlockFace face;
+        face.nodes = nodes;
+        face.blocks[0] = b;
+        out.faces.push_back(face);
+      } else {
+        BlockFace& face = out.faces[it->second];
+        if (face.blocks[1] == UINT32_MAX)
+          face.blocks[1] = b;
+        else
+          out.conformity_problems.push_back(fmt::format("block face ({}, {}, {}, {}) at {} is shared by more than two blocks",
+                                                        nodes[0], nodes[1], nodes[2], nodes[3],
+                                                        point_text(nodes_centre(out, nodes))));
+      }
+    }
+    for (const auto& e : kHexEdges) {
+      std::array<std::uint32_t, 2> key{std::min(block.nodes[e[0]], block.nodes[e[1]]), std::max(block.nodes[e[0]], block.nodes[e[1]])};
+      if (edge_index.try_emplace(key, static_cast<std::uint32_t>(out.edges.size())).second) out.edges.push_back({key, {}, {}});
+    }
+  }
+}
+
+// Each face of one block on the surface its four nodes share, or on a smooth group of surfaces;
+// else a gap (a conformity problem). Faces of two blocks are interior.
+void classify_faces(const TetMesh& mesh, const GeometryModel& geometry, const BoundaryProjector& projector,
+                    BlockStructure& out) {
+  // The outer normal of the boundary at a primal node (the nearest boundary face's).
+  // Averaged over the faces around the nearest one's vertices: one facet of a coarse round is off by
+  // tens of degrees.
+  std::vector<std::vector<std::uint32_t>> vertex_faces(mesh.num_vertices());
+  for (std::uint32_t f = 0; f < mesh.num_boundary_faces(); ++f)
+    for (VertexId v : mesh.boundary_face_vertices(BoundaryFaceId(f))) vertex_faces[v.index()].push_back(f);
+  const std::function<Vec3(std::uint32_t)> boundary_normal = [&](std::uint32_t node) {
+    const BoundaryProjectionResult nearest = projector.project_on_boundary_facets(out.nodes[node].position);
+    if (!nearest.face.valid()) return Vec3{0, 0, 0};
+    Vec3 n{0, 0, 0};
+    for (VertexId v : mesh.boundary_face_vertices(nearest.face))
+      for (std::uint32_t f : vertex_faces[v.index()]) n = n + mesh.boundary_face_normal(BoundaryFaceId(f));
+    return norm(n) > 0 ? (1.0 / norm(n)) * n : n;
+  };
+  std::vector<std::uint32_t> s0, c0;
+  for (BlockFace& face : out.faces) {
+    face.on = Classification{3, 0};
+    if (face.blocks[1] != UINT32_MAX) continue;
+    std::vector<std::uint32_t> common;
+    for (int k = 0; k < 4; ++k) {
+      entities_of(geometry, out.nodes[face.nodes[k]].on, s0, c0);
+      common = k == 0 ? s0 : intersect(common, s0);
+    }
+    if (common.size() >= 1) {
+      face.on = Classification{2, common.front()};
+      face.surfaces = {common.front()};
+    } else if (const auto group = smooth_group(geometry, out.nodes, face.nodes, boundary_normal); !group.empty()) {
+      face.on = Classification{2, group.front()};
+      face.surfaces = group;
+    } else {
+      out.conformity_problems.push_back(fmt::format(
+          "block face ({}, {}, {}, {}) of block {} at {} bounds only one block but lies on no surface: the blocks leave "
+          "a gap",
+          face.nodes[0], face.nodes[1], face.nodes[2], face.nodes[3], face.blocks[0], point_text(nodes_centre(out, face.nodes))));
+    }
+  }
+}
+
+// Edges: on a curve both ends share; else on the surface of a boundary face holding them; else interior.
+void classify_edges(const TetMesh& mesh, const GeometryModel& geometry, BlockStructure& out) {
+  std::map<std::array<std::uint32_t, 2>, std::uint32_t> edge_surface;  // edge -> boundary face holding it
+  for (std::uint32_t f = 0; f < out.faces.size(); ++f) {
+    const BlockFace& face = out.faces[f];
+    if (face.on.dim != 2) continue;
+    for (int k = 0; k < 4; ++k) {
+      const std::uint32_t a = face.nodes[k], b = face.nodes[(k + 1) % 4];
+      auto [it, inserted] = edge_surface.try_emplace({std::min(a, b), std::max(a, b)}, f);
+      // Prefer a face on one surface: the edge then lies on it.
+      if (!inserted && out.faces[it->second].surfaces.size() > face.surfaces.size()) it->second = f;
+    }
+  }
+  // A curve joining the two end vertices of an edge is that edge only when it goes the short way: a
+  // tube's end circle cut by a plate runs from one side of the plate round the tube to the other,
+  // while the block edge crosses the plate's end face (the curve's discrete length against the chord).
+  std::vector<double> curve_length(geometry.curves.size(), -1.0);
+  auto long_way_round = [&](std::uint32_t c, const BlockEdge& edge) {
+    const PrimalNode& a = out.nodes[edge.nodes[0]];
+    const PrimalNode& b = out.nodes[edge.nodes[1]];
+    const GeomCurve& curve = geometry.curves[c];
+    if (a.on.dim != 0 || b.on.dim != 0 || curve.vertices.size() != 2) return false;
+    const bool ends = (curve.vertices[0].value == a.on.id && curve.vertices[1].value == b.on.id) ||
+                      (curve.vertices[0].value == b.on.id && curve.vertices[1].value == a.on.id);
+    if (!ends) return false;
+    if (curve_length[c] < 0) {
+      curve_length[c] = 0;
+      for (const auto& seg : curve.segments) curve_length[c] += norm(mesh.point(seg[1]) - mesh.point(seg[0]));
+    }
+    return curve_length[c] > kLongWayRound * norm(b.position - a.position);
+  };
+  std::vector<std::uint32_t> s0, c0, s1, c1;
+  for (BlockEdge& edge : out.edges) {
+    entities_of(geometry, out.nodes[edge.nodes[0]].on, s0, c0);
+    entities_of(geometry, out.nodes[edge.nodes[1]].on, s1, c1);
+    auto curves = intersect(c0, c1);
+    curves.erase(std::remove_if(curves.begin(), curves.end(), [&](std::uint32_t c) { return long_way_round(c, edge); }),
+                 curves.end());
+    auto surface = edge_surface.find(edge.nodes);
+    edge.entities.clear();
+    if (!curves.empty() && surface != edge_surface.end()) {
+      edge.on = Classification{1, curves.front()};
+      edge.entities = {curves.front()};
+    } else if (const auto chain = curve_chain(geometry, c0, c1); chain[0] != chain[1] && surface != edge_surface.end()) {
+      edge.on = Classification{1, chain[0]};
+      edge.entities = {chain[0], chain[1]};
+    } else if (surface != edge_surface.end()) {
+      const BlockFace& face = out.faces[surface->second];
+      // On one surface both ends touch when there is one; else the face's smooth group.
+      const auto both = intersect(s0, s1);
+      for (std::uint32_t s : face.surfaces)
+        if (edge.entities.empty() && std::binary_search(both.begin(), both.end(), s)) edge.entities = {s};
+      if (edge.entities.empty()) edge.entities = face.surfaces;
+      edge.on = Classification{2, edge.entities.front()};
+    } else
+      edge.on = Classification{3, 0};
+  }
+}
+
 }  // namespace
 
 double hex_min_scaled_jacobian(const std::array<Vec3, 8>& p) {
@@ -469,14 +616,13 @@ std::size_t BlockStructure::boundary_faces() const {
 
 Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
                                         const BoundaryProjector& projector, const std::vector<SheetRef>& sheets,
-                                        const DualStructure& dual, const BlockOptions& options) {
-  return extract_blocks(mesh, geometry, projector, dual, assemble_block_topology(mesh, sheets, dual), options);
+                                        const DualStructure& dual) {
+  return extract_blocks(mesh, geometry, projector, dual, assemble_block_topology(mesh, sheets, dual));
 }
 
 Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
                                         const BoundaryProjector& projector, const DualStructure& dual,
-                                        const BlockTopology& topology, const BlockOptions&,
-                                        const TetLocator* locator) {
+                                        const BlockTopology& topology, const TetLocator* locator) {
   BlockStructure out;
   out.nodes.reserve(dual.zones.size());
   const std::vector<BoundaryPatch> patches = boundary_patches(mesh, dual);
@@ -489,138 +635,10 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
                                    topology.problems.size(), topology.problems.size() > 1 ? "s" : "", first.rule,
                                    first.message));
   }
-  for (const TopologyBlock& t : topology.blocks) {
-    Block block;
-    block.dual_node = t.dual_node;
-    block.nodes = t.zones;  // a primal node per zone, same index
-    std::array<Vec3, 8> corners;
-    for (int i = 0; i < 8; ++i) corners[i] = out.nodes[block.nodes[i]].position;
-    block.min_corner_jacobian = hex_min_scaled_jacobian(corners);
-    out.blocks.push_back(block);
-  }
-
-  // Faces and edges, shared by key.
-  std::map<std::array<std::uint32_t, 4>, std::uint32_t> face_index;
-  std::map<std::array<std::uint32_t, 2>, std::uint32_t> edge_index;
-  for (std::uint32_t b = 0; b < out.blocks.size(); ++b) {
-    const Block& block = out.blocks[b];
-    for (const auto& f : kHexFaces) {
-      std::array<std::uint32_t, 4> nodes{block.nodes[f[0]], block.nodes[f[1]], block.nodes[f[2]], block.nodes[f[3]]};
-      auto key = nodes;
-      std::sort(key.begin(), key.end());
-      auto [it, inserted] = face_index.try_emplace(key, static_cast<std::uint32_t>(out.faces.size()));
-      if (inserted) {
-        BlockFace face;
-        face.nodes = nodes;
-        face.blocks[0] = b;
-        out.faces.push_back(face);
-      } else {
-        BlockFace& face = out.faces[it->second];
-        if (face.blocks[1] == UINT32_MAX)
-          face.blocks[1] = b;
-        else
-          out.conformity_problems.push_back(fmt::format("block face ({}, {}, {}, {}) at {} is shared by more than two blocks",
-                                                        nodes[0], nodes[1], nodes[2], nodes[3],
-                                                        point_text(nodes_centre(out, nodes))));
-      }
-    }
-    for (const auto& e : kHexEdges) {
-      std::array<std::uint32_t, 2> key{std::min(block.nodes[e[0]], block.nodes[e[1]]), std::max(block.nodes[e[0]], block.nodes[e[1]])};
-      if (edge_index.try_emplace(key, static_cast<std::uint32_t>(out.edges.size())).second) out.edges.push_back({key, {}, {}});
-    }
-  }
-
-  // The outer normal of the boundary at a primal node (the nearest boundary face's).
-  // Averaged over the faces around the nearest one's vertices: one facet of a coarse round is off by
-  // tens of degrees.
-  std::vector<std::vector<std::uint32_t>> vertex_faces(mesh.num_vertices());
-  for (std::uint32_t f = 0; f < mesh.num_boundary_faces(); ++f)
-    for (VertexId v : mesh.boundary_face_vertices(BoundaryFaceId(f))) vertex_faces[v.index()].push_back(f);
-  const std::function<Vec3(std::uint32_t)> boundary_normal = [&](std::uint32_t node) {
-    const BoundaryProjectionResult nearest = projector.project_on_boundary_facets(out.nodes[node].position);
-    if (!nearest.face.valid()) return Vec3{0, 0, 0};
-    Vec3 n{0, 0, 0};
-    for (VertexId v : mesh.boundary_face_vertices(nearest.face))
-      for (std::uint32_t f : vertex_faces[v.index()]) n = n + mesh.boundary_face_normal(BoundaryFaceId(f));
-    return norm(n) > 0 ? (1.0 / norm(n)) * n : n;
-  };
-  std::vector<std::uint32_t> s0, c0, s1, c1;
-  for (BlockFace& face : out.faces) {
-    face.on = Classification{3, 0};
-    if (face.blocks[1] != UINT32_MAX) continue;
-    std::vector<std::uint32_t> common;
-    for (int k = 0; k < 4; ++k) {
-      entities_of(geometry, out.nodes[face.nodes[k]].on, s0, c0);
-      common = k == 0 ? s0 : intersect(common, s0);
-    }
-    if (common.size() >= 1) {
-      face.on = Classification{2, common.front()};
-      face.surfaces = {common.front()};
-    } else if (const auto group = smooth_group(geometry, out.nodes, face.nodes, boundary_normal); !group.empty()) {
-      face.on = Classification{2, group.front()};
-      face.surfaces = group;
-    } else {
-      out.conformity_problems.push_back(fmt::format(
-          "block face ({}, {}, {}, {}) of block {} at {} bounds only one block but lies on no surface: the blocks leave "
-          "a gap",
-          face.nodes[0], face.nodes[1], face.nodes[2], face.nodes[3], face.blocks[0], point_text(nodes_centre(out, face.nodes))));
-    }
-  }
-  // Edges: on a curve both ends share; else on the surface of a boundary face holding them; else interior.
-  std::map<std::array<std::uint32_t, 2>, std::uint32_t> edge_surface;  // edge -> boundary face holding it
-  for (std::uint32_t f = 0; f < out.faces.size(); ++f) {
-    const BlockFace& face = out.faces[f];
-    if (face.on.dim != 2) continue;
-    for (int k = 0; k < 4; ++k) {
-      const std::uint32_t a = face.nodes[k], b = face.nodes[(k + 1) % 4];
-      auto [it, inserted] = edge_surface.try_emplace({std::min(a, b), std::max(a, b)}, f);
-      // Prefer a face on one surface: the edge then lies on it.
-      if (!inserted && out.faces[it->second].surfaces.size() > face.surfaces.size()) it->second = f;
-    }
-  }
-  // A curve joining the two end vertices of an edge is that edge only when it goes the short way: a
-  // tube's end circle cut by a plate runs from one side of the plate round the tube to the other,
-  // while the block edge crosses the plate's end face (the curve's discrete length against the chord).
-  std::vector<double> curve_length(geometry.curves.size(), -1.0);
-  auto long_way_round = [&](std::uint32_t c, const BlockEdge& edge) {
-    const PrimalNode& a = out.nodes[edge.nodes[0]];
-    const PrimalNode& b = out.nodes[edge.nodes[1]];
-    const GeomCurve& curve = geometry.curves[c];
-    if (a.on.dim != 0 || b.on.dim != 0 || curve.vertices.size() != 2) return false;
-    const bool ends = (curve.vertices[0].value == a.on.id && curve.vertices[1].value == b.on.id) ||
-                      (curve.vertices[0].value == b.on.id && curve.vertices[1].value == a.on.id);
-    if (!ends) return false;
-    if (curve_length[c] < 0) {
-      curve_length[c] = 0;
-      for (const auto& seg : curve.segments) curve_length[c] += norm(mesh.point(seg[1]) - mesh.point(seg[0]));
-    }
-    return curve_length[c] > kLongWayRound * norm(b.position - a.position);
-  };
-  for (BlockEdge& edge : out.edges) {
-    entities_of(geometry, out.nodes[edge.nodes[0]].on, s0, c0);
-    entities_of(geometry, out.nodes[edge.nodes[1]].on, s1, c1);
-    auto curves = intersect(c0, c1);
-    curves.erase(std::remove_if(curves.begin(), curves.end(), [&](std::uint32_t c) { return long_way_round(c, edge); }),
-                 curves.end());
-    auto surface = edge_surface.find(edge.nodes);
-    edge.entities.clear();
-    if (!curves.empty() && surface != edge_surface.end()) {
-      edge.on = Classification{1, curves.front()};
-      edge.entities = {curves.front()};
-    } else if (const auto chain = curve_chain(geometry, c0, c1); chain[0] != chain[1] && surface != edge_surface.end()) {
-      edge.on = Classification{1, chain[0]};
-      edge.entities = {chain[0], chain[1]};
-    } else if (surface != edge_surface.end()) {
-      const BlockFace& face = out.faces[surface->second];
-      // On one surface both ends touch when there is one; else the face's smooth group.
-      const auto both = intersect(s0, s1);
-      for (std::uint32_t s : face.surfaces)
-        if (edge.entities.empty() && std::binary_search(both.begin(), both.end(), s)) edge.entities = {s};
-      if (edge.entities.empty()) edge.entities = face.surfaces;
-      edge.on = Classification{2, edge.entities.front()};
-    } else
-      edge.on = Classification{3, 0};
-  }
+  blocks_from_topology(topology, out);
+  collect_faces_and_edges(out);
+  classify_faces(mesh, geometry, projector, out);
+  classify_edges(mesh, geometry, out);
 
   out.min_corner_jacobian = out.blocks.empty() ? 0 : std::numeric_limits<double>::infinity();
   for (const Block& b : out.blocks) out.min_corner_jacobian = std::min(out.min_corner_jacobian, b.min_corner_jacobian);

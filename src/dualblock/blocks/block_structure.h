@@ -59,24 +59,25 @@ struct BlockStructure {
   std::size_t boundary_faces() const;
 };
 
-struct BlockOptions {};
-
 // Primal nodes, then one block per dual node from the 8 zones around it (the 8 nearest among the
 // zones whose labels hold the node's three sheets: the distance rule of section 5.3), ordered by
 // the octant of each zone relative to the three sheets there, then faces, edges, conformity.
 // Errors (input errors, naming the dual node and why): fewer than 8 zones around a node, zones that
 // do not fill the 8 octants.
+// Cost: assemble_block_topology's, then as the overload below.
 Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
                                         const BoundaryProjector& projector, const std::vector<SheetRef>& sheets,
-                                        const DualStructure& dual, const BlockOptions& options = {});
+                                        const DualStructure& dual);
 // The same from the topology `check` assembled (ValidityReport::topology): the blocks are its blocks.
 // With `locator`, the straight interior block edges, interior face centres and block centres are
 // tested to lie in the part: one that leaves it (a block across a hole or an arch opening) is a
-// conformity problem. Cost of that test: O(#blocks log #T).
+// conformity problem.
+// Cost: O(#boundary faces) for the zones' boundary patches, a projection per zone for its node,
+// O(#blocks log #blocks) for faces and edges, a boundary-facet projection per node of a boundary
+// face on no single surface; with `locator`, O(#blocks log #T) more.
 Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
                                         const BoundaryProjector& projector, const DualStructure& dual,
-                                        const BlockTopology& topology, const BlockOptions& options = {},
-                                        const TetLocator* locator = nullptr);
+                                        const BlockTopology& topology, const TetLocator* locator = nullptr);
 
 // Scaled Jacobian at the 8 corners of a hex (VTK order): min over corners of det(e1,e2,e3)/(|e1||e2||e3|).
 double hex_min_scaled_jacobian(const std::array<Vec3, 8>& corners);

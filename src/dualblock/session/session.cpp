@@ -419,7 +419,7 @@ Status Session::run_blocks() {
   const auto start = std::chrono::steady_clock::now();
   options_.callbacks.report_progress("blocks", -1);
   auto blocks = extract_blocks(state_.model->mesh, state_.model->geometry, projector(), state_.check->dual,
-                               state_.check->validity.topology, BlockOptions{}, &locator());
+                               state_.check->validity.topology, &locator());
   if (!blocks) return blocks.error();
   auto stage = std::make_shared<BlockStage>();
   stage->blocks = std::move(*blocks);
