@@ -56,52 +56,53 @@ void push_unique(std::vector<IdT>& list, IdT id) {
   if (std::find(list.begin(), list.end(), id) == list.end()) list.push_back(id);
 }
 
-}  // namespace
-
-Expected<GeometryModel> build_topology_from_face_labels(const TetMesh& mesh, const std::vector<int>& face_labels,
-                                                        const TopologyOptions& options) {
-  const std::size_t nf = mesh.num_boundary_faces();
-  const std::size_t nv = mesh.num_vertices();
-  if (face_labels.size() != nf) {
-    return input_error("face labels: " + std::to_string(face_labels.size()) + " labels for " + std::to_string(nf) +
-                       " boundary faces");
-  }
-
-  GeometryModel model;
-  model.source = options.source;
-
-  // Surfaces, one per distinct label.
+// Surfaces, one per distinct label, ascending.
+void add_surfaces(const std::vector<int>& face_labels, GeometryModel& model) {
   std::vector<int> labels = face_labels;
   std::sort(labels.begin(), labels.end());
   labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
   model.surfaces.resize(labels.size());
   for (std::size_t s = 0; s < labels.size(); ++s) model.surfaces[s].source_tag = labels[s];
-  model.face_surface.resize(nf);
-  for (std::size_t f = 0; f < nf; ++f) {
+  model.face_surface.resize(face_labels.size());
+  for (std::size_t f = 0; f < face_labels.size(); ++f) {
     const auto s = static_cast<std::uint32_t>(std::lower_bound(labels.begin(), labels.end(), face_labels[f]) - labels.begin());
     model.face_surface[f] = SurfaceId(s);
     model.surfaces[s].faces.push_back(BoundaryFaceId(static_cast<std::uint32_t>(f)));
   }
+}
 
-  // Curve edges and the surfaces along each.
-  const BoundaryEdges edges = build_boundary_edges(mesh);
-  const std::size_t ne = edges.size();
-  std::vector<std::vector<SurfaceId>> edge_surfaces(ne);
-  std::vector<std::uint8_t> is_curve_edge(ne, 0);
+// The boundary edges, the surfaces along each, which are curve edges and the curve edges at each vertex.
+struct CurveEdges {
+  BoundaryEdges edges;
+  std::vector<std::vector<SurfaceId>> edge_surfaces;  // per boundary edge, ascending
+  std::vector<std::uint8_t> is_curve_edge;
+  VertexLists vertex_curve_edges;
+};
+
+CurveEdges find_curve_edges(const TetMesh& mesh, const GeometryModel& model) {
+  CurveEdges out;
+  out.edges = build_boundary_edges(mesh);
+  const std::size_t ne = out.edges.size();
+  out.edge_surfaces.resize(ne);
+  out.is_curve_edge.assign(ne, 0);
   std::vector<std::pair<std::uint32_t, std::uint32_t>> vertex_edge_pairs;
   for (std::size_t e = 0; e < ne; ++e) {
-    const auto faces = edges.edge_faces(e);
-    auto& surfaces = edge_surfaces[e];
+    const auto faces = out.edges.edge_faces(e);
+    auto& surfaces = out.edge_surfaces[e];
     for (BoundaryFaceId f : faces) surfaces.push_back(model.face_surface[f.index()]);
     std::sort(surfaces.begin(), surfaces.end());
     surfaces.erase(std::unique(surfaces.begin(), surfaces.end()), surfaces.end());
     if (faces.size() != 2 || surfaces.size() > 1) {
-      is_curve_edge[e] = 1;
-      for (VertexId v : edges.edges[e]) vertex_edge_pairs.emplace_back(v.value, static_cast<std::uint32_t>(e));
+      out.is_curve_edge[e] = 1;
+      for (VertexId v : out.edges.edges[e]) vertex_edge_pairs.emplace_back(v.value, static_cast<std::uint32_t>(e));
     }
   }
-  const VertexLists vertex_curve_edges = make_vertex_lists(nv, std::move(vertex_edge_pairs));
+  out.vertex_curve_edges = make_vertex_lists(mesh.num_vertices(), std::move(vertex_edge_pairs));
+  return out;
+}
 
+VertexLists boundary_faces_of_vertices(const TetMesh& mesh) {
+  const std::size_t nf = mesh.num_boundary_faces();
   std::vector<std::pair<std::uint32_t, std::uint32_t>> vertex_face_pairs;
   vertex_face_pairs.reserve(3 * nf);
   for (std::size_t f = 0; f < nf; ++f) {
@@ -109,16 +110,20 @@ Expected<GeometryModel> build_topology_from_face_labels(const TetMesh& mesh, con
       vertex_face_pairs.emplace_back(v.value, static_cast<std::uint32_t>(f));
     }
   }
-  const VertexLists vertex_faces = make_vertex_lists(nv, std::move(vertex_face_pairs));
+  return make_vertex_lists(mesh.num_vertices(), std::move(vertex_face_pairs));
+}
 
-  // Geometric vertices.
-  std::vector<std::uint8_t> is_split(nv, 0);
+// Geometric vertices: where the curve edges are not 2, or the surfaces along them change, or (off
+// curves) where surfaces touch at a point. Returns the geometric vertex of each mesh vertex.
+std::vector<GeomVertexId> add_geometric_vertices(const TetMesh& mesh, const CurveEdges& ce, const VertexLists& vertex_faces,
+                                                 GeometryModel& model) {
+  const std::size_t nv = mesh.num_vertices();
   std::vector<GeomVertexId> geom_of(nv);
   for (std::size_t v = 0; v < nv; ++v) {
-    const auto incident = vertex_curve_edges.of(v);
+    const auto incident = ce.vertex_curve_edges.of(v);
     bool split = false;
     if (incident.size() == 2) {
-      split = edge_surfaces[incident[0]] != edge_surfaces[incident[1]];
+      split = ce.edge_surfaces[incident[0]] != ce.edge_surfaces[incident[1]];
     } else if (!incident.empty()) {
       split = true;
     } else {
@@ -126,17 +131,69 @@ Expected<GeometryModel> build_topology_from_face_labels(const TetMesh& mesh, con
       for (std::uint32_t f : faces) split = split || model.face_surface[f] != model.face_surface[faces[0]];
     }
     if (!split) continue;
-    is_split[v] = 1;
     geom_of[v] = GeomVertexId(static_cast<std::uint32_t>(model.vertices.size()));
     GeomVertex vertex;
     vertex.position = mesh.point(VertexId(static_cast<std::uint32_t>(v)));
     model.vertices.push_back(vertex);
   }
+  return geom_of;
+}
 
-  // Chain curve edges across non-split vertices; ascending edge order numbers the curves.
+// The segments of curve c (its edges `chain`), walked from its first end (or the smallest vertex
+// of a closed chain) towards its smaller neighbour.
+void walk_curve(const CurveEdges& ce, const std::vector<GeomVertexId>& geom_of, const std::vector<CurveId>& edge_curve,
+                CurveId c, const std::vector<std::uint32_t>& chain, GeomCurve& curve) {
+  const auto is_split = [&](std::uint32_t v) { return geom_of[v].valid(); };
+  // Ends: (edge endpoint at a split vertex) occurrences; a chain has 0 or 2 of them.
+  std::vector<std::uint32_t> ends;
+  std::uint32_t smallest_vertex = ce.edges.edges[chain[0]][0].value;
+  for (std::uint32_t e : chain) {
+    for (VertexId v : ce.edges.edges[e]) {
+      if (is_split(v.value)) ends.push_back(v.value);
+      smallest_vertex = std::min(smallest_vertex, v.value);
+    }
+    for (SurfaceId s : ce.edge_surfaces[e]) push_unique(curve.surfaces, s);
+  }
+  std::sort(curve.surfaces.begin(), curve.surfaces.end());
+  std::sort(ends.begin(), ends.end());
+  ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
+  for (std::uint32_t v : ends) curve.vertices.push_back(geom_of[v]);
+
+  const std::uint32_t start = ends.empty() ? smallest_vertex : ends[0];
+  const auto other_end = [&](std::uint32_t e, std::uint32_t v) {
+    return ce.edges.edges[e][0].value == v ? ce.edges.edges[e][1].value : ce.edges.edges[e][0].value;
+  };
+  std::uint32_t edge = 0, best_other = 0;
+  bool found = false;
+  for (std::uint32_t e : ce.vertex_curve_edges.of(start)) {
+    if (edge_curve[e] != c) continue;
+    const std::uint32_t o = other_end(e, start);
+    if (!found || o < best_other) {
+      edge = e;
+      best_other = o;
+      found = true;
+    }
+  }
+  std::uint32_t current = start;
+  for (std::size_t step = 0; step < chain.size(); ++step) {
+    const std::uint32_t next_vertex = other_end(edge, current);
+    curve.segments.push_back({VertexId(current), VertexId(next_vertex)});
+    const std::uint32_t previous_edge = edge;
+    current = next_vertex;
+    if (is_split(current) || current == start) break;
+    for (std::uint32_t e : ce.vertex_curve_edges.of(current)) {
+      if (e != previous_edge && edge_curve[e] == c) edge = e;
+    }
+  }
+}
+
+// Curves: curve edges chained across non-split vertices; ascending edge order numbers the curves.
+// Returns the curve of each boundary edge (invalid off curves).
+std::vector<CurveId> add_curves(const CurveEdges& ce, const std::vector<GeomVertexId>& geom_of, GeometryModel& model) {
+  const std::size_t ne = ce.edges.size();
   std::vector<CurveId> edge_curve(ne);
   for (std::size_t e0 = 0; e0 < ne; ++e0) {
-    if (!is_curve_edge[e0] || edge_curve[e0].valid()) continue;
+    if (!ce.is_curve_edge[e0] || edge_curve[e0].valid()) continue;
     const CurveId c(static_cast<std::uint32_t>(model.curves.size()));
     std::vector<std::uint32_t> stack{static_cast<std::uint32_t>(e0)};
     std::vector<std::uint32_t> chain;
@@ -145,70 +202,31 @@ Expected<GeometryModel> build_topology_from_face_labels(const TetMesh& mesh, con
       const std::uint32_t e = stack.back();
       stack.pop_back();
       chain.push_back(e);
-      for (VertexId v : edges.edges[e]) {
-        if (is_split[v.index()]) continue;
-        for (std::uint32_t next : vertex_curve_edges.of(v.index())) {
+      for (VertexId v : ce.edges.edges[e]) {
+        if (geom_of[v.index()].valid()) continue;
+        for (std::uint32_t next : ce.vertex_curve_edges.of(v.index())) {
           if (edge_curve[next].valid()) continue;
           edge_curve[next] = c;
           stack.push_back(next);
         }
       }
     }
-
     GeomCurve curve;
-    // Ends: (edge endpoint at a split vertex) occurrences; a chain has 0 or 2 of them.
-    std::vector<std::uint32_t> ends;
-    std::uint32_t smallest_vertex = edges.edges[chain[0]][0].value;
-    for (std::uint32_t e : chain) {
-      for (VertexId v : edges.edges[e]) {
-        if (is_split[v.index()]) ends.push_back(v.value);
-        smallest_vertex = std::min(smallest_vertex, v.value);
-      }
-      for (SurfaceId s : edge_surfaces[e]) push_unique(curve.surfaces, s);
-    }
-    std::sort(curve.surfaces.begin(), curve.surfaces.end());
-    std::sort(ends.begin(), ends.end());
-    ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
-    for (std::uint32_t v : ends) curve.vertices.push_back(geom_of[v]);
-
-    // Walk from the first end (or the smallest vertex of a closed chain) towards its smaller neighbour.
-    const std::uint32_t start = ends.empty() ? smallest_vertex : ends[0];
-    const auto other_end = [&](std::uint32_t e, std::uint32_t v) {
-      return edges.edges[e][0].value == v ? edges.edges[e][1].value : edges.edges[e][0].value;
-    };
-    std::uint32_t edge = 0, best_other = 0;
-    bool found = false;
-    for (std::uint32_t e : vertex_curve_edges.of(start)) {
-      if (edge_curve[e] != c) continue;
-      const std::uint32_t o = other_end(e, start);
-      if (!found || o < best_other) {
-        edge = e;
-        best_other = o;
-        found = true;
-      }
-    }
-    std::uint32_t current = start;
-    for (std::size_t step = 0; step < chain.size(); ++step) {
-      const std::uint32_t next_vertex = other_end(edge, current);
-      curve.segments.push_back({VertexId(current), VertexId(next_vertex)});
-      const std::uint32_t previous_edge = edge;
-      current = next_vertex;
-      if (is_split[current] || current == start) break;
-      for (std::uint32_t e : vertex_curve_edges.of(current)) {
-        if (e != previous_edge && edge_curve[e] == c) edge = e;
-      }
-    }
+    walk_curve(ce, geom_of, edge_curve, c, chain, curve);
     model.curves.push_back(std::move(curve));
   }
-
   // Adjacency: curves of vertices and surfaces (ascending since curves are visited in order).
   for (std::size_t c = 0; c < model.curves.size(); ++c) {
     const CurveId id(static_cast<std::uint32_t>(c));
     for (GeomVertexId g : model.curves[c].vertices) push_unique(model.vertices[g.index()].curves, id);
     for (SurfaceId s : model.curves[c].surfaces) push_unique(model.surfaces[s.index()].curves, id);
   }
+  return edge_curve;
+}
 
-  // Volumes: edge-connected components of tets.
+// Volumes: edge-connected components of tets, numbered by smallest tet, and their surfaces.
+// Returns the volume of each tet.
+std::vector<VolumeId> add_volumes(const TetMesh& mesh, GeometryModel& model) {
   const std::size_t nt = mesh.num_tets();
   UnionFind components(nt);
   for (std::size_t e = 0; e < mesh.num_edges(); ++e) {
@@ -226,7 +244,7 @@ Expected<GeometryModel> build_topology_from_face_labels(const TetMesh& mesh, con
     tet_volume[t] = root_volume[root];
   }
   std::vector<std::pair<std::uint32_t, std::uint32_t>> volume_surface;
-  for (std::size_t f = 0; f < nf; ++f) {
+  for (std::size_t f = 0; f < mesh.num_boundary_faces(); ++f) {
     const TetId t = mesh.boundary_face_tet(BoundaryFaceId(static_cast<std::uint32_t>(f)));
     volume_surface.emplace_back(tet_volume[t.index()].value, model.face_surface[f].value);
   }
@@ -237,8 +255,31 @@ Expected<GeometryModel> build_topology_from_face_labels(const TetMesh& mesh, con
     model.surfaces[s].volumes.push_back(VolumeId(vol));
   }
   for (GeomSurface& surface : model.surfaces) std::sort(surface.volumes.begin(), surface.volumes.end());
+  return tet_volume;
+}
+
+}  // namespace
+
+Expected<GeometryModel> build_topology_from_face_labels(const TetMesh& mesh, const std::vector<int>& face_labels,
+                                                        const TopologyOptions& options) {
+  const std::size_t nf = mesh.num_boundary_faces();
+  const std::size_t nv = mesh.num_vertices();
+  if (face_labels.size() != nf) {
+    return input_error("face labels: " + std::to_string(face_labels.size()) + " labels for " + std::to_string(nf) +
+                       " boundary faces");
+  }
+
+  GeometryModel model;
+  model.source = options.source;
+  add_surfaces(face_labels, model);
+  const CurveEdges curve_edges = find_curve_edges(mesh, model);
+  const VertexLists vertex_faces = boundary_faces_of_vertices(mesh);
+  const std::vector<GeomVertexId> geom_of = add_geometric_vertices(mesh, curve_edges, vertex_faces, model);
+  const std::vector<CurveId> edge_curve = add_curves(curve_edges, geom_of, model);
+  const std::vector<VolumeId> tet_volume = add_volumes(mesh, model);
 
   // Classification.
+  const VertexLists& vertex_curve_edges = curve_edges.vertex_curve_edges;
   model.vertex_classification.resize(nv);
   for (std::size_t v = 0; v < nv; ++v) {
     Classification& cls = model.vertex_classification[v];
