@@ -75,7 +75,11 @@ std::vector<BoundaryConstraint> boundary_constraints(const TetMesh& mesh, const 
 
 // Initialisation by one sparse solve with the boundary constraint, projection, then MBO smoothing.
 // Progress: callbacks.progress("frame", iteration / max_iterations); messages carry the energy.
-// Cost: one Cholesky factorisation of a #V x #V (times 9) system, then O(#V) per iteration.
+// Cost: with conjugate_gradient (the default), O(#V) memory and O(#V) per CG iteration: O(mesh
+// diameter in edges) iterations for the initial solve, about 17 per MBO iteration; with cholmod, one
+// numeric factorisation of each of the two operators (9#V unknowns at most), then one triangular
+// solve per MBO iteration.
+// Plus O(#V) per MBO iteration for the projections.
 Expected<FrameFieldResult> generate_frame_field(const TetMesh& mesh, const GeometryModel& geometry,
                                                 const FrameFieldOptions& options = {}, const Callbacks& callbacks = {});
 
