@@ -10,7 +10,6 @@
 namespace dualblock::server {
 
 namespace {
-constexpr std::uint32_t kNone = UINT32_MAX;
 
 void push3(std::vector<float>& out, const Vec3& p) {
   out.push_back(static_cast<float>(p[0]));
@@ -85,7 +84,7 @@ std::size_t ParsedBuffer::count(const std::string& name) const {
 std::string boundary_buffer(const Model& model) {
   const TetMesh& mesh = model.mesh;
   const std::size_t nf = mesh.num_boundary_faces();
-  std::vector<std::uint32_t> compact(mesh.num_vertices(), kNone);
+  std::vector<std::uint32_t> compact(mesh.num_vertices(), kInvalidIndex);
   std::vector<float> positions;
   std::vector<std::uint32_t> triangles, surface, face_tet;
   triangles.reserve(3 * nf);
@@ -93,7 +92,7 @@ std::string boundary_buffer(const Model& model) {
   face_tet.reserve(nf);
   auto index_of = [&](VertexId v) {
     std::uint32_t& c = compact[v.index()];
-    if (c == kNone) {
+    if (c == kInvalidIndex) {
       c = static_cast<std::uint32_t>(positions.size() / 3);
       push3(positions, mesh.point(v));
     }
@@ -103,7 +102,7 @@ std::string boundary_buffer(const Model& model) {
     const BoundaryFaceId face(static_cast<std::uint32_t>(f));
     for (VertexId v : mesh.boundary_face_vertices(face)) triangles.push_back(index_of(v));
     const auto& fs = model.geometry.face_surface;
-    surface.push_back(f < fs.size() && fs[f].valid() ? fs[f].index() : kNone);
+    surface.push_back(f < fs.size() && fs[f].valid() ? fs[f].index() : kInvalidIndex);
     face_tet.push_back(mesh.boundary_face_tet(face).index());
   }
   std::vector<std::uint32_t> segments, segment_curve;
@@ -111,7 +110,7 @@ std::string boundary_buffer(const Model& model) {
     const auto& curve = model.geometry.curves[c];
     if (curve.kind != CurveKind::sharp) continue;
     for (const auto& s : curve.segments) {
-      if (compact[s[0].index()] == kNone || compact[s[1].index()] == kNone) continue;
+      if (compact[s[0].index()] == kInvalidIndex || compact[s[1].index()] == kInvalidIndex) continue;
       segments.push_back(compact[s[0].index()]);
       segments.push_back(compact[s[1].index()]);
       segment_curve.push_back(static_cast<std::uint32_t>(c));
@@ -211,21 +210,21 @@ std::string sheet_buffer(const DualSheet& sheet, std::uint32_t id, const nlohman
 
 std::string zones_buffer(const TetMesh& mesh, const DualStructure& dual, const nlohmann::json& validity) {
   const std::size_t nf = mesh.num_boundary_faces();
-  std::vector<std::uint32_t> zone(nf, kNone);
+  std::vector<std::uint32_t> zone(nf, kInvalidIndex);
   for (std::size_t f = 0; f < nf; ++f) {
     const BoundaryFaceId face(static_cast<std::uint32_t>(f));
     const TetId t = mesh.boundary_face_tet(face);
-    std::uint32_t z = t.index() < dual.tet_zone.size() ? dual.tet_zone[t.index()] : kNone;
+    ZoneId z = t.index() < dual.tet_zone.size() ? dual.tet_zone[t.index()] : ZoneId::invalid();
     // A sheet tet has no zone: colour it like a zoned tet around its vertices (no grey seams).
     for (VertexId v : mesh.boundary_face_vertices(face)) {
-      if (z != kNone) break;
+      if (z.valid()) break;
       for (TetId n : mesh.vertex_tets(v))
-        if (dual.tet_zone[n.index()] != kNone) {
+        if (dual.tet_zone[n.index()].valid()) {
           z = dual.tet_zone[n.index()];
           break;
         }
     }
-    zone[f] = z;
+    zone[f] = z.value;
   }
   std::vector<std::uint32_t> zone_dim;
   std::vector<float> zone_inside;
@@ -251,7 +250,7 @@ std::string section_buffer(const TetMesh& mesh, const Vec3& origin, const Vec3& 
   for (const auto& tri : section.triangles) triangles.insert(triangles.end(), tri.begin(), tri.end());
   for (TetId t : section.triangle_tet) {
     tet_of.push_back(t.value);
-    zone_of.push_back(dual && t.index() < dual->tet_zone.size() ? dual->tet_zone[t.index()] : kNone);
+    zone_of.push_back(dual && t.index() < dual->tet_zone.size() ? dual->tet_zone[t.index()].value : kInvalidIndex);
   }
   BufferWriter w;
   w.add("positions", positions);
@@ -297,11 +296,11 @@ nlohmann::json jacobian_histogram(const std::vector<double>& sj, int bins) {
 }
 
 std::string hex_buffer(const HexMesh& hex, const std::vector<double>& sj, const nlohmann::json& summary) {
-  std::vector<std::uint32_t> compact(hex.points.size(), kNone), quads, quad_hex;
+  std::vector<std::uint32_t> compact(hex.points.size(), kInvalidIndex), quads, quad_hex;
   std::vector<float> positions, jac, centroids;
   for (const auto& q : hex.boundary) {
     for (std::uint32_t node : q.nodes) {
-      if (compact[node] == kNone) {
+      if (compact[node] == kInvalidIndex) {
         compact[node] = static_cast<std::uint32_t>(positions.size() / 3);
         push3(positions, hex.points[node]);
       }
@@ -331,7 +330,7 @@ std::string hex_section_buffer(const HexMesh& hex, const Vec3& origin, const Vec
   const Vec3 n = normalized(normal_in);
   // VTK hexahedron faces, outward for a positively oriented hex.
   constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-  std::vector<std::uint32_t> compact(hex.points.size(), kNone), quads, quad_hex;
+  std::vector<std::uint32_t> compact(hex.points.size(), kInvalidIndex), quads, quad_hex;
   std::vector<float> positions;
   std::size_t cut = 0;
   for (std::size_t h = 0; h < hex.hexes.size(); ++h) {
@@ -342,7 +341,7 @@ std::string hex_section_buffer(const HexMesh& hex, const Vec3& origin, const Vec
     for (const auto& f : kFaces) {
       for (int k : f) {
         const std::uint32_t node = hex.hexes[h][k];
-        if (compact[node] == kNone) {
+        if (compact[node] == kInvalidIndex) {
           compact[node] = static_cast<std::uint32_t>(positions.size() / 3);
           push3(positions, hex.points[node]);
         }

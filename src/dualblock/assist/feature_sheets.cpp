@@ -203,10 +203,10 @@ std::vector<SheetSuggestion> feature_sheets(const SheetTracer& in, double h, con
   for (std::uint32_t s = 0; s < shapes.size(); ++s)
     if (shapes[s].area > 0) groups[find(s)].push_back(s);
   for (const auto& [r, members] : groups) {
-    std::uint32_t curved = UINT32_MAX;
+    std::uint32_t curved = kInvalidIndex;
     for (auto s : members)
-      if (!shapes[s].planar && (curved == UINT32_MAX || shapes[s].area > shapes[curved].area)) curved = s;
-    if (curved == UINT32_MAX) continue;
+      if (!shapes[s].planar && (curved == kInvalidIndex || shapes[s].area > shapes[curved].area)) curved = s;
+    if (curved == kInvalidIndex) continue;
     // The face nearest the surface's area centroid; outward normals pointing at it mean a hole.
     BoundaryFaceId pick;
     double best = INFINITY, facing = 0;

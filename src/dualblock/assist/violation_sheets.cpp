@@ -66,7 +66,7 @@ std::optional<Vec3> line_in_zone(const SheetTracer& in, const DualStructure& dua
   std::size_t n = 0;
   for (TetId t : in.singularities.lines[l].tets) {
     bool inside = false;
-    for (int k = 0; k < 4 && !inside; ++k) inside = dual.vertex_zone[in.mesh.tet_vertex(t, k).index()] == z;
+    for (int k = 0; k < 4 && !inside; ++k) inside = dual.vertex_zone[in.mesh.tet_vertex(t, k).index()] == ZoneId(z);
     if (inside) sum = sum + in.mesh.tet_centroid(t), ++n;
   }
   if (n == 0) return std::nullopt;

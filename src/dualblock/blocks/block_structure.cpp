@@ -205,9 +205,9 @@ std::vector<BoundaryPatch> boundary_patches(const TetMesh& mesh, const DualStruc
     Vec3 n = mesh.boundary_face_normal(BoundaryFaceId(f));
     if (norm(n) > 0) n = (1.0 / norm(n)) * n;
     for (int k = 0; k < 3; ++k) {
-      const std::uint32_t z = dual.vertex_zone[v[k].index()];
-      if (z == UINT32_MAX) continue;
-      BoundaryPatch& p = out[z];
+      const ZoneId z = dual.vertex_zone[v[k].index()];
+      if (!z.valid()) continue;
+      BoundaryPatch& p = out[z.index()];
       if (p.faces.empty() || p.faces.back() != BoundaryFaceId(f)) p.faces.push_back(BoundaryFaceId(f));
       p.centre = p.centre + (area / 3.0) * c;
       p.normal = p.normal + (area / 3.0) * n;
@@ -461,7 +461,7 @@ void collect_faces_and_edges(BlockStructure& out) {
         out.faces.push_back(face);
       } else {
         BlockFace& face = out.faces[it->second];
-        if (face.blocks[1] == UINT32_MAX)
+        if (face.blocks[1] == kInvalidIndex)
           face.blocks[1] = b;
         else
           out.conformity_problems.push_back(fmt::format("block face ({}, {}, {}, {}) at {} is shared by more than two blocks",
@@ -497,7 +497,7 @@ void classify_faces(const TetMesh& mesh, const GeometryModel& geometry, const Bo
   std::vector<std::uint32_t> s0, c0;
   for (BlockFace& face : out.faces) {
     face.on = Classification{3, 0};
-    if (face.blocks[1] != UINT32_MAX) continue;
+    if (face.blocks[1] != kInvalidIndex) continue;
     std::vector<std::uint32_t> common;
     for (int k = 0; k < 4; ++k) {
       entities_of(geometry, out.nodes[face.nodes[k]].on, s0, c0);
@@ -611,7 +611,7 @@ std::size_t BlockStructure::used_nodes() const {
 
 std::size_t BlockStructure::boundary_faces() const {
   return static_cast<std::size_t>(
-      std::count_if(faces.begin(), faces.end(), [](const BlockFace& f) { return f.blocks[1] == UINT32_MAX; }));
+      std::count_if(faces.begin(), faces.end(), [](const BlockFace& f) { return f.blocks[1] == kInvalidIndex; }));
 }
 
 Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,

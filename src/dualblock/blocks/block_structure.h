@@ -30,7 +30,7 @@ struct Block {
 
 struct BlockFace {
   std::array<std::uint32_t, 4> nodes{};  // as in the first block that has it
-  std::array<std::uint32_t, 2> blocks{UINT32_MAX, UINT32_MAX};
+  std::array<std::uint32_t, 2> blocks{kInvalidIndex, kInvalidIndex};
   Classification on{};  // dim 2: on that surface; dim 3: interior
   // dim 2: the surfaces it lies on, `on.id` first: one, or several joined by smooth curves (a face
   // across a tangent join, e.g. a tube and the plane tangent to it); points go to the nearest.

@@ -6,10 +6,14 @@
 
 namespace dualblock {
 
+// The one "no such index" value: every Id's invalid value, and the sentinel of the raw uint32
+// index arrays that leave the library (buffers, files) or that stages below share.
+inline constexpr std::uint32_t kInvalidIndex = std::numeric_limits<std::uint32_t>::max();
+
 template <class Tag>
 struct Id {
   using value_type = std::uint32_t;
-  static constexpr value_type invalid_value = std::numeric_limits<value_type>::max();
+  static constexpr value_type invalid_value = kInvalidIndex;
 
   value_type value = invalid_value;
 
@@ -33,6 +37,19 @@ using VertexId = Id<VertexTag>;
 using TetId = Id<TetTag>;
 using EdgeId = Id<EdgeTag>;
 using BoundaryFaceId = Id<FaceTag>;
+
+// Ids of the dual and primal structures (dual/, blocks/).
+struct ZoneTag {};
+struct SheetTag {};
+struct DualNodeTag {};
+struct BlockTag {};
+struct BlockFaceTag {};
+
+using ZoneId = Id<ZoneTag>;          // a dual zone (DualStructure::zones)
+using SheetId = Id<SheetTag>;        // a sheet (SheetRef::id, the session's numbering)
+using DualNodeId = Id<DualNodeTag>;  // a dual node (DualStructure::nodes)
+using BlockId = Id<BlockTag>;        // a block (BlockStructure::blocks, BlockTopology::blocks)
+using BlockFaceId = Id<BlockFaceTag>;  // a block face (BlockStructure::faces)
 
 }  // namespace dualblock
 

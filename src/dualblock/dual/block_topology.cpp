@@ -67,7 +67,7 @@ double zone_side(const TetMesh& mesh, const DualSheet& sheet, const DualStructur
   for (const EdgeCut& c : sheet.cuts) {
     const auto ends = mesh.edge_vertices(c.edge);
     for (int e = 0; e < 2; ++e)
-      if (dual.vertex_zone[ends[e].index()] == zone)
+      if (dual.vertex_zone[ends[e].index()] == ZoneId(zone))
         votes.emplace_back(norm(c.point - at), dot(mesh.point(ends[e]) - mesh.point(ends[1 - e]), normal));
   }
   const std::size_t k = std::min(kSideVotes, votes.size());
@@ -255,11 +255,11 @@ std::variant<TopologyBlock, Violation> node_block(const TetMesh& mesh, const std
   block.dual_node = n;
   block.crossing_angle_deg = f.crossing_angle_deg;
   std::array<std::uint32_t, 8> filled;
-  filled.fill(UINT32_MAX);
+  filled.fill(kInvalidIndex);
   for (const Candidate& c : near) {
     const int octant = octant_of(mesh, by_id, dual, node, f, c);
     const int corner = kOctantCorner[octant];
-    if (filled[corner] != UINT32_MAX)
+    if (filled[corner] != kInvalidIndex)
       return node_violation(n, node,
                             fmt::format("zones {} and {} lie on the same side of all three sheets ({}); {}", filled[corner],
                                         c.zone, octant_text(octant), octant_advice(f, sheets)),
@@ -269,7 +269,7 @@ std::variant<TopologyBlock, Violation> node_block(const TetMesh& mesh, const std
   if (near.size() < 8) {
     std::vector<std::string> empty;
     for (int octant = 0; octant < 8; ++octant)
-      if (filled[kOctantCorner[octant]] == UINT32_MAX) empty.push_back(octant_text(octant));
+      if (filled[kOctantCorner[octant]] == kInvalidIndex) empty.push_back(octant_text(octant));
     std::string far;
     if (candidates.size() > near.size())
       far = fmt::format(" (the nearest other zone bounded by the three sheets, {}, is {:.3g} away, beyond {:.3g})",
@@ -421,10 +421,10 @@ BlockTopology assemble_block_topology(const TetMesh& mesh, const std::vector<She
   merge_crossings(mesh, dual, blocks, out.problems);
   check_faces(dual, blocks, out.problems);
   out.blocks = std::move(blocks);
-  out.node_block.assign(dual.nodes.size(), UINT32_MAX);
+  out.node_block.assign(dual.nodes.size(), BlockId::invalid());
   for (std::uint32_t b = 0; b < out.blocks.size(); ++b) {
-    out.node_block[out.blocks[b].dual_node] = b;
-    for (std::uint32_t m : out.blocks[b].merged_nodes) out.node_block[m] = b;
+    out.node_block[out.blocks[b].dual_node] = BlockId(b);
+    for (std::uint32_t m : out.blocks[b].merged_nodes) out.node_block[m] = BlockId(b);
   }
 
   // Coverage: every zone is the corner of a block, or that region of the part is left unmeshed.

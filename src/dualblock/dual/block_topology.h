@@ -23,7 +23,7 @@ struct TopologyBlock {
 
 struct BlockTopology {
   std::vector<TopologyBlock> blocks;          // by dual node
-  std::vector<std::uint32_t> node_block;      // #dual nodes: its block, UINT32_MAX when it has none
+  std::vector<BlockId> node_block;            // #dual nodes: its block, invalid when it has none
   std::vector<Violation> problems;            // rules 9, 10 and 11 (see Violation), by rule then node
   std::vector<std::uint32_t> uncovered_zones; // zones that are a corner of no block (sorted)
 };

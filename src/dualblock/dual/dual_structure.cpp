@@ -65,37 +65,37 @@ void build_zones(const TetMesh& mesh, const GeometryModel& geometry, const Singu
   }
   // Number regions: first those holding uncut tets, by smallest tet; then the tetless ones, by
   // smallest vertex.
-  std::vector<std::uint32_t> zone_of_root(nv, UINT32_MAX);
-  dual.tet_zone.assign(nt, UINT32_MAX);
+  std::vector<ZoneId> zone_of_root(nv);
+  dual.tet_zone.assign(nt, ZoneId::invalid());
   for (std::uint32_t t = 0; t < nt; ++t) {
     if (dual.pieces_in(TetId(t)) != 0) continue;
     const std::uint32_t root = find_root(parent, mesh.tet_vertices(TetId(t))[0].index());
-    if (zone_of_root[root] == UINT32_MAX) {
-      zone_of_root[root] = static_cast<std::uint32_t>(dual.zones.size());
+    if (!zone_of_root[root].valid()) {
+      zone_of_root[root] = ZoneId(static_cast<std::uint32_t>(dual.zones.size()));
       dual.zones.emplace_back();
     }
     dual.tet_zone[t] = zone_of_root[root];
-    dual.zones[zone_of_root[root]].tets.push_back(TetId(t));
+    dual.zones[zone_of_root[root].index()].tets.push_back(TetId(t));
   }
   std::vector<std::uint32_t> region_size(nv, 0);
   for (std::uint32_t v = 0; v < nv; ++v) ++region_size[find_root(parent, v)];
   for (std::uint32_t v = 0; v < nv; ++v) {
     const std::uint32_t root = find_root(parent, v);
-    if (zone_of_root[root] != UINT32_MAX || region_size[root] < kMinTetlessZoneVertices) continue;
-    zone_of_root[root] = static_cast<std::uint32_t>(dual.zones.size());
+    if (zone_of_root[root].valid() || region_size[root] < kMinTetlessZoneVertices) continue;
+    zone_of_root[root] = ZoneId(static_cast<std::uint32_t>(dual.zones.size()));
     dual.zones.emplace_back();
   }
-  dual.vertex_zone.assign(nv, UINT32_MAX);
+  dual.vertex_zone.assign(nv, ZoneId::invalid());
   for (std::uint32_t v = 0; v < nv; ++v) {
-    const std::uint32_t z = zone_of_root[find_root(parent, v)];
+    const ZoneId z = zone_of_root[find_root(parent, v)];
     dual.vertex_zone[v] = z;
-    if (z != UINT32_MAX) dual.zones[z].vertices.push_back(VertexId(v));
+    if (z.valid()) dual.zones[z.index()].vertices.push_back(VertexId(v));
   }
   // A sheet bounds the zones of the two ends of every edge it cuts.
   for (const SheetRef& s : sheets)
     for (const EdgeCut& c : s.sheet->cuts)
       for (VertexId v : mesh.edge_vertices(c.edge))
-        if (dual.vertex_zone[v.index()] != UINT32_MAX) dual.zones[dual.vertex_zone[v.index()]].bounding_sheets.push_back(s.id);
+        if (const ZoneId z = dual.vertex_zone[v.index()]; z.valid()) dual.zones[z.index()].bounding_sheets.push_back(s.id);
 
   const bool classified = geometry.vertex_classification.size() == nv;
   for (std::size_t z = 0; z < dual.zones.size(); ++z) {
@@ -108,9 +108,9 @@ void build_zones(const TetMesh& mesh, const GeometryModel& geometry, const Singu
       weighted = weighted + vol * mesh.tet_centroid(t);
       // Spurious features (too small to be the part's, singularity_graph.h) are no zone's lines or points.
       if (singularities.spurious_tet(t)) continue;
-      if (t.index() < singularities.tet_point.size() && singularities.tet_point[t.index()] != UINT32_MAX)
+      if (t.index() < singularities.tet_point.size() && singularities.tet_point[t.index()] != kInvalidIndex)
         zone.points.push_back(singularities.tet_point[t.index()]);
-      if (t.index() < singularities.tet_line.size() && singularities.tet_line[t.index()] != UINT32_MAX)
+      if (t.index() < singularities.tet_line.size() && singularities.tet_line[t.index()] != kInvalidIndex)
         zone.lines.push_back(singularities.tet_line[t.index()]);
     }
     sort_unique(zone.bounding_sheets);
@@ -174,7 +174,7 @@ void build_nodes(const TetMesh& mesh, DualStructure& dual) {
         }
   }
   // Split each label's tets into edge-connected clusters: two meetings of the same sheets are two nodes.
-  std::vector<std::uint32_t> mark(nt, UINT32_MAX);
+  std::vector<std::uint32_t> mark(nt, kInvalidIndex);
   for (auto& [label, tets] : by_label) {
     for (TetId t : tets) mark[t.index()] = 0;
     for (TetId seed : tets) {
@@ -198,7 +198,7 @@ void build_nodes(const TetMesh& mesh, DualStructure& dual) {
       node.centre = (1.0 / static_cast<double>(node.tets.size())) * sum;
       dual.nodes.push_back(std::move(node));
     }
-    for (TetId t : tets) mark[t.index()] = UINT32_MAX;
+    for (TetId t : tets) mark[t.index()] = kInvalidIndex;
   }
 }
 

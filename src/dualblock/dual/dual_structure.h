@@ -54,8 +54,8 @@ struct DualStructure {
   // Per tet, the sheet pieces crossing it (CSR: membership_offsets has #T+1 entries).
   std::vector<std::uint32_t> membership_offsets;
   std::vector<SheetMembership> memberships;
-  std::vector<std::uint32_t> tet_zone;  // #T, zone index or UINT32_MAX for tets in a sheet
-  std::vector<std::uint32_t> vertex_zone;  // #V, zone index (UINT32_MAX: a vertex boxed in by sheets)
+  std::vector<ZoneId> tet_zone;     // #T; invalid for tets in a sheet
+  std::vector<ZoneId> vertex_zone;  // #V; invalid for a vertex boxed in by sheets
   std::vector<DualZone> zones;
   std::vector<DualNode> nodes;  // sorted by (label, smallest tet)
 

@@ -57,7 +57,7 @@ void sheets_with_an_empty_side(const TetMesh& mesh, const std::vector<SheetRef>&
     for (const EdgeCut& c : ref.sheet->cuts) {
       if (!have_at) at = c.point, have_at = true;
       for (VertexId v : mesh.edge_vertices(c.edge)) {
-        if (dual.vertex_zone[v.index()] == UINT32_MAX) continue;
+        if (!dual.vertex_zone[v.index()].valid()) continue;
         side[dot(mesh.point(v) - c.point, c.normal) > 0 ? 1 : 0] = true;
       }
       if (side[0] && side[1]) break;

@@ -71,7 +71,7 @@ Status write_frame_field_vtk(const std::filesystem::path& path, const TetMesh& m
     for (std::size_t t = 0; t < nt; ++t) out += fmt::format("{}\n", static_cast<int>(graph->tet_class[t]));
     out += "SCALARS singular_line int 1\nLOOKUP_TABLE default\n";
     for (std::size_t t = 0; t < nt; ++t)
-      out += fmt::format("{}\n", graph->tet_line[t] == UINT32_MAX ? -1 : static_cast<long>(graph->tet_line[t]));
+      out += fmt::format("{}\n", graph->tet_line[t] == kInvalidIndex ? -1 : static_cast<long>(graph->tet_line[t]));
   }
   return write_file_atomically(path, out);
 }
@@ -168,7 +168,7 @@ Status write_zones_vtk(const std::filesystem::path& path, const TetMesh& mesh, c
   append_tets(out, mesh);
   out += fmt::format("CELL_DATA {}\nSCALARS zone int 1\nLOOKUP_TABLE default\n", nt);
   for (std::size_t t = 0; t < nt; ++t)
-    out += fmt::format("{}\n", dual.tet_zone[t] == UINT32_MAX ? -1 : static_cast<long>(dual.tet_zone[t]));
+    out += fmt::format("{}\n", !dual.tet_zone[t].valid() ? -1 : static_cast<long>(dual.tet_zone[t].value));
   out += "SCALARS sheet_pieces int 1\nLOOKUP_TABLE default\n";
   for (std::uint32_t t = 0; t < nt; ++t) out += fmt::format("{}\n", dual.pieces_in(TetId(t)));
   return write_file_atomically(path, out);

@@ -101,7 +101,7 @@ bool has_type(const nlohmann::json& v, FieldType t) {
              std::all_of(v.begin(), v.end(), [](const nlohmann::json& x) { return x.is_number() && std::isfinite(x.get<double>()); });
     case FieldType::id_list:
       return v.is_array() && std::all_of(v.begin(), v.end(), [](const nlohmann::json& x) {
-               return is_int64(x) && x.get<std::int64_t>() >= 0 && x.get<std::int64_t>() <= UINT32_MAX - 1;
+               return is_int64(x) && x.get<std::int64_t>() >= 0 && x.get<std::int64_t>() <= kInvalidIndex - 1;
              });
   }
   return false;

@@ -311,7 +311,7 @@ nlohmann::json scans_report(const std::vector<std::shared_ptr<const ScanStage>>&
         json stops = json::array();
         for (const SheetStop& stop : e.stops) {
           json j = {{"reason", to_string(stop.reason)}, {"at", vec(stop.at)}, {"tets", stop.tets}};
-          if (stop.singular_entity != UINT32_MAX)
+          if (stop.singular_entity != kInvalidIndex)
             j[stop.reason == SheetStop::Reason::singular_point ? "point" : "line"] = stop.singular_entity;
           stops.push_back(std::move(j));
         }

@@ -202,7 +202,7 @@ Picture draw_blocks_picture(const BlockStructure& blocks, const TetMesh* mesh, c
                             const ReportPictureOptions& options) {
   std::vector<Face> faces;
   for (const BlockFace& bf : blocks.faces) {
-    if (bf.blocks[1] != UINT32_MAX || bf.blocks[0] >= blocks.blocks.size()) continue;
+    if (bf.blocks[1] != kInvalidIndex || bf.blocks[0] >= blocks.blocks.size()) continue;
     Face f;
     for (int k = 0; k < 4; ++k) f.corners[k] = blocks.nodes[bf.nodes[k]].position;
     Vec3 face_centre{0, 0, 0}, block_centre{0, 0, 0};

@@ -11,7 +11,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadToDeg = 180.0 / kPi;
-constexpr std::uint32_t kNone = UINT32_MAX;
 
 // Multiplication table of the cube group (indices into cube_group(), identity = 0).
 struct CubeTables {
@@ -244,9 +243,9 @@ void classify_tets(const TetMesh& mesh, SingularityGraph& graph) {
 // Phase 4: points, face-adjacent point tets merged, in increasing tet id.
 void collect_points(const TetMesh& mesh, SingularityGraph& graph) {
   const std::size_t nt = mesh.num_tets();
-  graph.tet_point.assign(nt, kNone);
+  graph.tet_point.assign(nt, kInvalidIndex);
   for (std::size_t i = 0; i < nt; ++i) {
-    if (graph.tet_class[i] != TetSingularity::point || graph.tet_point[i] != kNone) continue;
+    if (graph.tet_class[i] != TetSingularity::point || graph.tet_point[i] != kInvalidIndex) continue;
     const std::uint32_t index = static_cast<std::uint32_t>(graph.points.size());
     SingularPoint point;
     std::vector<TetId> stack = {TetId(static_cast<std::uint32_t>(i))};
@@ -261,7 +260,7 @@ void collect_points(const TetMesh& mesh, SingularityGraph& graph) {
           point.boundary = true;
           continue;
         }
-        if (graph.tet_class[nb.index()] == TetSingularity::point && graph.tet_point[nb.index()] == kNone) {
+        if (graph.tet_class[nb.index()] == TetSingularity::point && graph.tet_point[nb.index()] == kInvalidIndex) {
           graph.tet_point[nb.index()] = index;
           stack.push_back(nb);
         }
@@ -282,7 +281,7 @@ class LineTracer {
   LineTracer(const TetMesh& mesh, SingularityGraph& graph) : mesh_(mesh), graph_(graph) {}
 
   std::vector<Chain> trace() {
-    graph_.tet_line.assign(mesh_.num_tets(), kNone);
+    graph_.tet_line.assign(mesh_.num_tets(), kInvalidIndex);
     from_line_ends();
     from_points();
     loops();
@@ -337,7 +336,7 @@ class LineTracer {
         end.position = mesh_.tet_centroid(loop_start);
         return end;
       }
-      if (!line_like(nb) || graph_.tet_line[nb.index()] != kNone) return open_end(cur);  // broken invariant guard
+      if (!line_like(nb) || graph_.tet_line[nb.index()] != kInvalidIndex) return open_end(cur);  // broken invariant guard
       in = mesh_.tet_neighbour_face(cur, out);
       cur = nb;
     }
@@ -355,7 +354,7 @@ class LineTracer {
   void from_line_ends() {
     for (std::size_t i = 0; i < mesh_.num_tets(); ++i) {
       const TetId t(static_cast<std::uint32_t>(i));
-      if (cls(t) != TetSingularity::line_end || graph_.tet_line[i] != kNone) continue;
+      if (cls(t) != TetSingularity::line_end || graph_.tet_line[i] != kInvalidIndex) continue;
       const std::uint32_t index = static_cast<std::uint32_t>(graph_.lines.size());
       Chain chain;
       int start = -1;
@@ -378,7 +377,7 @@ class LineTracer {
       for (int f = 0; f < 4; ++f) {
         if (!(graph_.singular_faces[i] & (1u << f))) continue;
         const TetId nb = mesh_.tet_neighbour(p, f);
-        if (!nb.valid() || !line_like(nb) || graph_.tet_line[nb.index()] != kNone) continue;
+        if (!nb.valid() || !line_like(nb) || graph_.tet_line[nb.index()] != kInvalidIndex) continue;
         const std::uint32_t index = static_cast<std::uint32_t>(graph_.lines.size());
         Chain chain;
         chain.faces.push_back({p, f, 1, -1});
@@ -391,7 +390,7 @@ class LineTracer {
   void loops() {
     for (std::size_t i = 0; i < mesh_.num_tets(); ++i) {
       const TetId t(static_cast<std::uint32_t>(i));
-      if (!line_like(t) || graph_.tet_line[i] != kNone) continue;
+      if (!line_like(t) || graph_.tet_line[i] != kInvalidIndex) continue;
       const std::uint32_t index = static_cast<std::uint32_t>(graph_.lines.size());
       Chain chain;
       const LineEnd e1 = follow(chain, t, -1, t, index);
@@ -560,10 +559,10 @@ std::size_t SingularityGraph::spurious_points() const {
   return static_cast<std::size_t>(std::count_if(points.begin(), points.end(), [](const SingularPoint& p) { return p.spurious; }));
 }
 bool SingularityGraph::spurious_tet(TetId t) const {
-  const std::uint32_t l = t.index() < tet_line.size() ? tet_line[t.index()] : kNone;
-  if (l != kNone && l < lines.size()) return lines[l].spurious;
-  const std::uint32_t p = t.index() < tet_point.size() ? tet_point[t.index()] : kNone;
-  return p != kNone && p < points.size() && points[p].spurious;
+  const std::uint32_t l = t.index() < tet_line.size() ? tet_line[t.index()] : kInvalidIndex;
+  if (l != kInvalidIndex && l < lines.size()) return lines[l].spurious;
+  const std::uint32_t p = t.index() < tet_point.size() ? tet_point[t.index()] : kInvalidIndex;
+  return p != kInvalidIndex && p < points.size() && points[p].spurious;
 }
 
 std::size_t merge_junction_links(const TetMesh& mesh, SingularityGraph& graph, const SingularityOptions& options) {
@@ -598,7 +597,7 @@ std::size_t merge_junction_links(const TetMesh& mesh, SingularityGraph& graph, c
     for (TetId t : line.tets)
       for (int f = 0; f < 4; ++f) {
         const TetId nb = mesh.tet_neighbour(t, f);
-        if (nb.valid() && graph.tet_point[nb.index()] != kNone) unite(a, graph.tet_point[nb.index()]);
+        if (nb.valid() && graph.tet_point[nb.index()] != kInvalidIndex) unite(a, graph.tet_point[nb.index()]);
       }
   }
   if (links == 0) return 0;
@@ -623,7 +622,7 @@ std::size_t merge_junction_links(const TetMesh& mesh, SingularityGraph& graph, c
       roots.push_back(i);
     }
   std::sort(roots.begin(), roots.end(), [&](std::uint32_t a, std::uint32_t b) { return group_tets[a].front() < group_tets[b].front(); });
-  std::vector<std::uint32_t> new_index(np, kNone);
+  std::vector<std::uint32_t> new_index(np, kInvalidIndex);
   std::vector<SingularPoint> points;
   for (std::uint32_t r : roots) {
     new_index[r] = static_cast<std::uint32_t>(points.size());
@@ -644,7 +643,7 @@ std::size_t merge_junction_links(const TetMesh& mesh, SingularityGraph& graph, c
   std::vector<SingularLine> lines;
   for (std::uint32_t li = 0; li < graph.lines.size(); ++li) {
     if (link[li]) {
-      for (TetId t : graph.lines[li].tets) graph.tet_line[t.index()] = kNone;
+      for (TetId t : graph.lines[li].tets) graph.tet_line[t.index()] = kInvalidIndex;
       continue;
     }
     SingularLine line = std::move(graph.lines[li]);

@@ -82,7 +82,7 @@ struct LineEnd {
   // transitions; position: the tet centroid); loop: the line closes on itself (position: the
   // centroid of its first tet).
   enum class Kind : std::uint8_t { boundary, point, open, loop } kind = Kind::open;
-  std::uint32_t point = UINT32_MAX;  // singular point index for Kind::point
+  std::uint32_t point = kInvalidIndex;  // singular point index for Kind::point
   Vec3 position{};
 };
 
@@ -114,8 +114,8 @@ struct SingularPoint {
 struct SingularityGraph {
   std::vector<TetSingularity> tet_class;         // #T
   std::vector<std::uint8_t> singular_faces;      // #T, bit i set: local face i is singular (boundary faces included)
-  std::vector<std::uint32_t> tet_line;           // #T, line index or UINT32_MAX
-  std::vector<std::uint32_t> tet_point;          // #T, point index or UINT32_MAX
+  std::vector<std::uint32_t> tet_line;           // #T, line index or kInvalidIndex
+  std::vector<std::uint32_t> tet_point;          // #T, point index or kInvalidIndex
   std::vector<SingularLine> lines;
   std::vector<SingularPoint> points;
 

@@ -46,7 +46,7 @@ TEST(DualStructure, ThreeSheetsMakeEightCornerZonesAndOneNode) {
   EXPECT_EQ(std::unique(corners.begin(), corners.end()), corners.end());  // each corner in its own zone
   // Every tet is in exactly one zone or in a sheet.
   for (std::uint32_t t = 0; t < cube.mesh.num_tets(); ++t)
-    EXPECT_EQ(dual.tet_zone[t] == UINT32_MAX, dual.pieces_in(TetId(t)) > 0) << t;
+    EXPECT_EQ(!dual.tet_zone[t].valid(), dual.pieces_in(TetId(t)) > 0) << t;
   const ValidityReport report = check_validity(cube.mesh, cube.geometry, cube.singularities, refs, dual);
   EXPECT_TRUE(report.valid) << (report.violations.empty() ? "" : report.violations[0].message);
 }
