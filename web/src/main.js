@@ -4,13 +4,14 @@ import * as THREE from 'three';
 import { computeBoundsTree, disposeBoundsTree, acceleratedRaycast } from 'three-mesh-bvh';
 import { getJson, getText, postJson } from './api.js';
 import { $, app, busy, command, hooks, keyOf, layerVisible, progressText, setState, setStatus, showMessage, state } from './session.js';
-import { camera, canvas, clip, disposeGroup, fit, layers, markerGroup, model, pickGroup, requestRender, scene, sectionGroup, setModel, setOrthographic, stats, viewFrom } from './scene.js';
-import { autoHidden, buildBlocks, clearBlocks, clearHex, loadBlocks, loadBoundary, loadHex, loadSection, loadSingularities, showCadDefects, toggleClipFlip, updateClip } from './layers.js';
+import { boxOnScreen, camera, canvas, clip, controls, disposeGroup, fit, layers, markerGroup, model, pickGroup, requestRender, scene, sectionGroup, setModel, setOrthographic, stats, viewFrom } from './scene.js';
+import { autoHidden, buildBlocks, clearBlocks, clearHex, hexBox, loadBlocks, loadBoundary, loadHex, loadSection, loadSingularities, showCadDefects, toggleClipFlip, updateClip } from './layers.js';
 import { clearFocus, clearZones, loadZones, showValidity, zoneData } from './zones.js';
 import { hiddenSheets, sheetColour, sheetMeshes, syncSheets } from './sheets.js';
 import { accept, boundaryCommand, chooseAxis, chooseWorldAxis, chooseBoundary, choosePlane, clearPick, clearPreview, discard, pick, pickAt, pickHint, preview, previewSheet, raycaster, scanAxis, screenRay, surfaceHit } from './picking.js';
-import { showHistory, updateButtons, updateLegend } from './panels.js';
+import { keepBoxes, showHistory, updateButtons, updateLegend } from './panels.js';
 import { addSurfaceAt, hoverAt, resetEntities, showCurveIds, showVertexIds } from './entities.js';
+import { applySuggestion, runAuto, showSuggestions, suggest } from './suggestions.js';
 import './style.css';
 
 THREE.BufferGeometry.prototype.computeBoundsTree = computeBoundsTree;
@@ -72,6 +73,7 @@ async function applyState(s) {
   }
   if (!s.preview && preview) clearPreview();
   showHistory(s.history);
+  showSuggestions(s.model ? r : null);
   for (const name of Object.keys(layers)) if (name !== 'boundary') layers[name].visible = layerVisible(name);
   layers.boundary.visible = layerVisible('boundary') && !(zoneData && layerVisible('zones'));
   updateButtons();
@@ -173,6 +175,8 @@ $('blocks').addEventListener('click', () => stageCommand('/api/blocks', {}, 'blo
 $('cancel').addEventListener('click', async () => {
   try { await postJson('/api/cancel'); setStatus('cancelling…'); } catch (e) { showMessage(e.message); }
 });
+$('suggest').addEventListener('click', suggest);
+$('auto').addEventListener('click', runAuto);
 $('explode').addEventListener('input', buildBlocks);
 $('hex').addEventListener('click', runHex);
 $('export').addEventListener('click', runExport);
@@ -209,6 +213,7 @@ window.addEventListener('keydown', (e) => {
   else if (e.key === 'p' || e.key === 'P') choosePlane();
   else if (e.key === 'Enter') { e.preventDefault(); accept(); }  // not also a click on the focused button
   else if (e.key === 'f' || e.key === 'F') fit();
+  else if (e.key === 'g' || e.key === 'G') suggest();
   else if (e.key === 'o' || e.key === 'O') { $('ortho').checked = !$('ortho').checked; setOrthographic($('ortho').checked); }
   else if (e.key === 'c' || e.key === 'C') {
     // Off if any plane is on, else the z plane.
@@ -219,15 +224,18 @@ window.addEventListener('keydown', (e) => {
   else if (e.key === 'h' || e.key === 'H' || e.key === '?') toggleHelp();
 });
 
-// Enter in a box: the box's own action (load, export, a boundary sheet with the new choices), else it
-// accepts the preview as anywhere on the page, and says so.
+// Enter in a box: the box's own action (load, export, a boundary sheet with the new choices). Only the
+// sheet's own boxes go on to accept the preview; Enter in another (the tets or cells asked) leaves the
+// box and says that the preview waits: an option typed for a later step never accepts a sheet.
 function enterInBox(box) {
   const boundaryBoxes = ['boundary-offset', 'boundary-surfaces'];
   box.blur();
   if (box.id === 'load-path') loadPath();
   else if (box.id === 'export-path') runExport();
+  else if (box.id === 'auto-limit') runAuto();
   else if (boundaryBoxes.includes(box.id) && pick && keyOf(boundaryCommand(pick.surfacePoint)) !== keyOf(preview?.command)) chooseBoundary();
-  else if (preview) { showMessage('Enter: the preview is accepted (the box was left)', true); accept(); }
+  else if (boundaryBoxes.includes(box.id) && preview) { showMessage('Enter: the preview is accepted (the box was left)', true); accept(); }
+  else if (preview) showMessage('Enter left the box; the sheet preview is still pending: Enter again accepts it, Esc discards it', true);
   else showMessage('Enter accepts a sheet preview; there is none (pick the part, then an axis)');
 }
 
@@ -259,8 +267,13 @@ Object.defineProperties(app, Object.getOwnPropertyDescriptors({
     return out;
   },
   get cameraType() { return camera.type; },
+  // The share of the screen the hex mesh's box covers (0: off screen or around the camera).
+  hexOnScreen: () => boxOnScreen(hexBox),
+  // Moves the camera to look at `target` from `position` (tests: a view that shows nothing).
+  lookFrom: (position, target) => { camera.position.set(...position); controls.target.set(...target); controls.update(); requestRender(); },
   pickLabels: () => pickGroup.children.filter((o) => o.userData.label).map((o) => o.userData.label),
   runCommand: (path, body) => command(path, body),
+  applySuggestion: (rank) => applySuggestion(state.report.suggestions.list[rank - 1]),
   progressText: (p) => progressText(p),
   // Looks at the part from direction `dir` (world), as a standard view does.
   viewFrom: (dir) => viewFrom(new THREE.Vector3(...dir)),
@@ -269,8 +282,8 @@ Object.defineProperties(app, Object.getOwnPropertyDescriptors({
     const names = [];
     if (!clip.on) return names;
     scene.traverse((o) => {
-      // The section is the cut itself; markers say where a violation is, wherever it is.
-      if (!o.material || !o.visible || o.parent === markerGroup || o.parent === sectionGroup) return;
+      // The section is the cut itself; markers say where a violation (or a suggestion's pick) is, wherever it is.
+      if (!o.material || !o.visible || o.parent === markerGroup || o.parent === sectionGroup || o.parent?.name === 'suggestion') return;
       if (!(o.material.clippingPlanes?.length > 0)) names.push(o.parent?.name || o.type);
     });
     return names;
@@ -284,6 +297,7 @@ window.dualblock = app;
 hooks.applyState = applyState;
 hooks.updateButtons = updateButtons;
 
+keepBoxes();
 (async () => {
   try {
     await applyState(await getJson('/api/state'));

@@ -41,6 +41,9 @@ export function updateButtons() {
   $('blocks').disabled = busy || !has('frames');
   $('hex').disabled = busy || !has('blocks');
   $('export').disabled = busy || !has('model');
+  $('suggest').disabled = busy || !has('frames');
+  $('auto').disabled = busy || !has('frames');
+  for (const b of document.querySelectorAll('#suggestions button')) b.disabled = busy;
   for (const b of document.querySelectorAll('button.axis')) {
     b.disabled = busy || !pick?.axes;
     const k = Number(b.dataset.axis);
@@ -89,4 +92,21 @@ export function updateLegend() {
   if (on('frames')) parts.push('<div class="title">frames: axes 1, 2, 3</div><div class="item">' +
     axisColours.map((c, k) => `${swatch(`#${new THREE.Color(c).getHexString()}`, `axis ${k + 1}`)} ${k + 1}`).join(' ') + '</div>');
   $('legend').innerHTML = parts.join('');
+}
+
+// The option boxes (data-persist: tets and cells asked, paths, boundary choices, relax) keep what was
+// typed across reloads, in this browser's localStorage; a box never typed in keeps its default.
+const storeKey = (box) => `dualblock.box.${box.id}`;
+export function keepBoxes() {
+  for (const box of document.querySelectorAll('[data-persist]')) {
+    try {
+      const kept = localStorage.getItem(storeKey(box));
+      if (kept !== null) { if (box.type === 'checkbox') box.checked = kept === 'true'; else box.value = kept; }
+    } catch { /* no storage (private mode): the defaults */ }
+    const save = () => {
+      try { localStorage.setItem(storeKey(box), box.type === 'checkbox' ? String(box.checked) : box.value); } catch { /* as above */ }
+    };
+    box.addEventListener('input', save);
+    box.addEventListener('change', save);
+  }
 }

@@ -1,9 +1,11 @@
 #include "dualblock/hex/generate_hex_mesh.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
@@ -11,6 +13,8 @@
 
 #include "dualblock/hex/block_angles.h"
 #include "dualblock/hex/edge_counts.h"
+#include "dualblock/hex/hex_quality.h"
+#include "dualblock/hex/refine_hex_mesh.h"
 #include "dualblock/hex/smooth_hex_mesh.h"
 
 namespace dualblock {
@@ -144,15 +148,128 @@ std::vector<Vec3> arc_length_samples(const std::vector<Vec3>& line, std::uint32_
   return out;
 }
 
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 std::uint32_t pow2_at_least(std::uint32_t n) {
   std::uint32_t p = 1;
   while (p < n && p < (1u << 20)) p <<= 1;
   return p;
 }
 
+// Fewer inverted hexes, or as many and a higher minimum scaled Jacobian.
+template <class A, class B>
+bool better(const A& a, const B& b) {
+  return a.inverted < b.inverted || (a.inverted == b.inverted && a.min_scaled_jacobian > b.min_scaled_jacobian);
+}
+
+// The multilevel start (HexMeshOptions::coarse_cells): the coarse level meshed and optimised (with
+// `fix_flat`, the boundary nodes of the blocks with a flat angle stay), `out` interpolated in it; kept
+// when no worse than the TFI (`tfi`: its quality). Returns the coarse hexes (0: no coarse level, or
+// not kept: `out` is then unusable).
+Expected<std::uint64_t> multilevel_start(const TetMesh& mesh, const GeometryModel& geometry, const BoundaryProjector& projector,
+                                         const BlockStructure& blocks, const HexMeshOptions& options,
+                                         const std::vector<std::uint32_t>& count, const std::vector<char>& flat, bool fix_flat,
+                                         const HexQuality& tfi, HexMesh& out, HexMeshPasses* passes) {
+  HexMeshOptions coarse_options;
+  coarse_options.smooth = false;
+  coarse_options.optimise = false;
+  coarse_options.edge_counts = count;
+  bool coarser = false;
+  for (std::uint32_t& c : coarse_options.edge_counts) coarser = coarser || c > options.coarse_cells, c = std::min(c, options.coarse_cells);
+  if (!coarser) return std::uint64_t(0);
+  auto start = std::chrono::steady_clock::now();
+  auto coarse = generate_hex_mesh(mesh, geometry, projector, blocks, coarse_options);
+  if (!coarse) return coarse.error();
+  HexOptimiseOptions coarse_optimisation = options.optimisation;
+  coarse_optimisation.target_quality = options.coarse_target_quality;
+  if (fix_flat) {
+    coarse_optimisation.fixed.assign(coarse->points.size(), 0);
+    for (std::size_t h = 0; h < coarse->hexes.size(); ++h)
+      if (flat[coarse->hex_block[h]])
+        for (std::uint32_t v : coarse->hexes[h]) coarse_optimisation.fixed[v] = coarse->point_on[v].dim < 3;
+  }
+  auto coarse_report = optimise_hex_mesh(*coarse, projector, coarse_optimisation);
+  if (!coarse_report) return coarse_report.error();
+  if (passes) passes->coarse_seconds += seconds_since(start), passes->coarse_optimisation = *coarse_report;
+  start = std::chrono::steady_clock::now();
+  if (auto ok = refine_from_coarse(*coarse, projector, out, options.refine); !ok) return ok.error();
+  const HexQuality refined = measure_hex_quality(out, nullptr);
+  if (passes) {
+    passes->refine_seconds += seconds_since(start);
+    passes->refined_inverted = refined.inverted;
+    passes->refined_min_scaled_jacobian = refined.min_scaled_jacobian;
+    passes->refined_mean_scaled_jacobian = refined.mean_scaled_jacobian;
+  }
+  return better(tfi, refined) ? std::uint64_t(0) : std::uint64_t(coarse->hexes.size());
+}
+
+// An optimised candidate of the target mesh.
+struct Candidate {
+  HexMesh mesh;
+  HexOptimiseReport report;
+  std::uint64_t coarse_hexes = 0;
+  bool poor(double below) const { return report.inverted_after > 0 || report.min_scaled_jacobian_after < below; }
+};
+
+bool better_result(const HexOptimiseReport& a, const HexOptimiseReport& b) {
+  return a.inverted_after < b.inverted_after ||
+         (a.inverted_after == b.inverted_after && a.min_scaled_jacobian_after > b.min_scaled_jacobian_after);
+}
+
+// Optimisation of `out`, its report in `passes`. The starts, each optimised, the best result kept
+// (fewest inverted, then the highest minimum): the multilevel start; with blocks with a flat angle
+// and a result below coarse_retry_below, the multilevel start with their boundary fixed on the
+// coarse level; with a result still inverted or below single_level_below, the TFI.
+Status optimise_stage(const TetMesh& mesh, const GeometryModel& geometry, const BoundaryProjector& projector,
+                      const BlockStructure& blocks, const HexMeshOptions& options, const std::vector<std::uint32_t>& count,
+                      const Callbacks& callbacks, HexMesh& out, HexMeshPasses* passes) {
+  callbacks.report_progress("hex: optimising", 0.8);
+  const HexQuality tfi = measure_hex_quality(out, nullptr);
+  std::vector<char> flat(blocks.blocks.size(), 0);
+  bool any_flat = false;
+  for (const auto& problem : find_flat_block_angles(blocks)) flat[problem.block] = 1, any_flat = true;
+  const auto start = std::chrono::steady_clock::now();
+  std::optional<Candidate> best;
+  auto consider = [&](HexMesh& m, std::uint64_t coarse_hexes) -> Status {
+    auto report = optimise_hex_mesh(m, projector, options.optimisation, callbacks);
+    if (!report.ok()) return report.error();
+    if (!best || better_result(*report, best->report)) best = Candidate{std::move(m), std::move(*report), coarse_hexes};
+    return Ok{};
+  };
+  for (int fix = 0; options.coarse_cells > 0 && fix <= int(any_flat); ++fix) {
+    if (fix && best && !best->poor(options.coarse_retry_below)) break;
+    HexMesh m = out;
+    auto started = multilevel_start(mesh, geometry, projector, blocks, options, count, flat, fix == 1, tfi, m, passes);
+    if (!started) return started.error();
+    if (*started > 0)
+      if (auto ok = consider(m, *started); !ok) return ok;
+  }
+  if (!best || best->poor(options.single_level_below))
+    if (auto ok = consider(out, 0); !ok) return ok;
+  out = std::move(best->mesh);
+  HexOptimiseReport& report = best->report;
+  if (best->coarse_hexes > 0) report.passes.insert(report.passes.begin(), "multilevel");
+  report.inverted_before = tfi.inverted;
+  report.min_scaled_jacobian_before = tfi.min_scaled_jacobian;
+  report.mean_scaled_jacobian_before = tfi.mean_scaled_jacobian;
+  callbacks.message(LogLevel::info,
+                    fmt::format("hex optimisation: {}{} region nodes, {} untangling iterations, {} quality sweeps; inverted {} -> {}, "
+                                "min scaled Jacobian {:.4f} -> {:.4f}",
+                                best->coarse_hexes ? fmt::format("from a coarse level of {} hexes, ", best->coarse_hexes) : std::string(),
+                                report.region_nodes, report.untangle_iterations, report.quality_sweeps, report.inverted_before,
+                                report.inverted_after, report.min_scaled_jacobian_before, report.min_scaled_jacobian_after));
+  if (passes) {
+    passes->optimised = true, passes->optimisation = report, passes->coarse_hexes = best->coarse_hexes;
+    passes->optimise_seconds = seconds_since(start) - passes->coarse_seconds - passes->refine_seconds;
+  }
+  return Ok{};
+}
+
 }  // namespace
 
-Expected<HexMesh> generate_hex_mesh(const TetMesh& /*mesh*/, const GeometryModel& geometry,
+Expected<HexMesh> generate_hex_mesh(const TetMesh& mesh, const GeometryModel& geometry,
                                     const BoundaryProjector& projector, const BlockStructure& blocks,
                                     const HexMeshOptions& options, const Callbacks& callbacks, HexMeshPasses* passes) {
   // --- Options and input checks (user data: errors, never asserts).
@@ -246,9 +363,14 @@ Expected<HexMesh> generate_hex_mesh(const TetMesh& /*mesh*/, const GeometryModel
     for (double l : lengths) sum += l;
     count_options.size = sum / static_cast<double>(num_edges) / 4.0;
   }
-  auto counts_or = compute_edge_counts(blocks, lengths, count_options);
-  if (!counts_or.ok()) return Error{counts_or.error().kind, "hex mesh: " + counts_or.error().message};
-  const std::vector<std::uint32_t>& count = counts_or->count;
+  std::vector<std::uint32_t> count = options.edge_counts;
+  if (count.empty()) {
+    auto counts_or = compute_edge_counts(blocks, lengths, count_options);
+    if (!counts_or.ok()) return Error{counts_or.error().kind, "hex mesh: " + counts_or.error().message};
+    count = std::move(counts_or->count);
+  } else if (count.size() != num_edges || std::find(count.begin(), count.end(), 0u) != count.end()) {
+    return internal_error(fmt::format("hex mesh: {} edge counts for {} block edges, or a count of 0", count.size(), num_edges));
+  }
 
   // --- Node budget (exact) before allocating anything large.
   std::vector<std::array<std::uint32_t, 3>> cells(blocks.blocks.size());
@@ -526,15 +648,8 @@ Expected<HexMesh> generate_hex_mesh(const TetMesh& /*mesh*/, const GeometryModel
   });
 
   if (options.optimise) {
-    callbacks.report_progress("hex: optimising", 0.8);
-    auto report = optimise_hex_mesh(out, projector, options.optimisation, callbacks);
-    if (!report.ok()) return report.error();
-    callbacks.message(LogLevel::info,
-                      fmt::format("hex optimisation: {} region nodes, {} untangling iterations, {} quality sweeps; inverted {} -> {}, "
-                                  "min scaled Jacobian {:.4f} -> {:.4f}",
-                                  report->region_nodes, report->untangle_iterations, report->quality_sweeps, report->inverted_before,
-                                  report->inverted_after, report->min_scaled_jacobian_before, report->min_scaled_jacobian_after));
-    if (passes) passes->optimised = true, passes->optimisation = *report;
+    auto ok = optimise_stage(mesh, geometry, projector, blocks, options, count, callbacks, out, passes);
+    if (!ok) return ok.error();
   }
   if (options.smooth && options.smoothing_passes > 0) {
     callbacks.report_progress("hex: smoothing", 0.9);
