@@ -1,5 +1,7 @@
 #include "buffers.h"
 
+#include "dualblock/mesh/plane_section.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -8,7 +10,6 @@
 namespace dualblock::server {
 
 namespace {
-constexpr std::uint32_t kNone = UINT32_MAX;
 
 void push3(std::vector<float>& out, const Vec3& p) {
   out.push_back(static_cast<float>(p[0]));
@@ -83,7 +84,7 @@ std::size_t ParsedBuffer::count(const std::string& name) const {
 std::string boundary_buffer(const Model& model) {
   const TetMesh& mesh = model.mesh;
   const std::size_t nf = mesh.num_boundary_faces();
-  std::vector<std::uint32_t> compact(mesh.num_vertices(), kNone);
+  std::vector<std::uint32_t> compact(mesh.num_vertices(), kInvalidIndex);
   std::vector<float> positions;
   std::vector<std::uint32_t> triangles, surface, face_tet;
   triangles.reserve(3 * nf);
@@ -91,7 +92,7 @@ std::string boundary_buffer(const Model& model) {
   face_tet.reserve(nf);
   auto index_of = [&](VertexId v) {
     std::uint32_t& c = compact[v.index()];
-    if (c == kNone) {
+    if (c == kInvalidIndex) {
       c = static_cast<std::uint32_t>(positions.size() / 3);
       push3(positions, mesh.point(v));
     }
@@ -101,7 +102,7 @@ std::string boundary_buffer(const Model& model) {
     const BoundaryFaceId face(static_cast<std::uint32_t>(f));
     for (VertexId v : mesh.boundary_face_vertices(face)) triangles.push_back(index_of(v));
     const auto& fs = model.geometry.face_surface;
-    surface.push_back(f < fs.size() && fs[f].valid() ? fs[f].index() : kNone);
+    surface.push_back(f < fs.size() && fs[f].valid() ? fs[f].index() : kInvalidIndex);
     face_tet.push_back(mesh.boundary_face_tet(face).index());
   }
   std::vector<std::uint32_t> segments, segment_curve;
@@ -109,7 +110,7 @@ std::string boundary_buffer(const Model& model) {
     const auto& curve = model.geometry.curves[c];
     if (curve.kind != CurveKind::sharp) continue;
     for (const auto& s : curve.segments) {
-      if (compact[s[0].index()] == kNone || compact[s[1].index()] == kNone) continue;
+      if (compact[s[0].index()] == kInvalidIndex || compact[s[1].index()] == kInvalidIndex) continue;
       segments.push_back(compact[s[0].index()]);
       segments.push_back(compact[s[1].index()]);
       segment_curve.push_back(static_cast<std::uint32_t>(c));
@@ -209,21 +210,21 @@ std::string sheet_buffer(const DualSheet& sheet, std::uint32_t id, const nlohman
 
 std::string zones_buffer(const TetMesh& mesh, const DualStructure& dual, const nlohmann::json& validity) {
   const std::size_t nf = mesh.num_boundary_faces();
-  std::vector<std::uint32_t> zone(nf, kNone);
+  std::vector<std::uint32_t> zone(nf, kInvalidIndex);
   for (std::size_t f = 0; f < nf; ++f) {
     const BoundaryFaceId face(static_cast<std::uint32_t>(f));
     const TetId t = mesh.boundary_face_tet(face);
-    std::uint32_t z = t.index() < dual.tet_zone.size() ? dual.tet_zone[t.index()] : kNone;
+    ZoneId z = t.index() < dual.tet_zone.size() ? dual.tet_zone[t.index()] : ZoneId::invalid();
     // A sheet tet has no zone: colour it like a zoned tet around its vertices (no grey seams).
     for (VertexId v : mesh.boundary_face_vertices(face)) {
-      if (z != kNone) break;
+      if (z.valid()) break;
       for (TetId n : mesh.vertex_tets(v))
-        if (dual.tet_zone[n.index()] != kNone) {
+        if (dual.tet_zone[n.index()].valid()) {
           z = dual.tet_zone[n.index()];
           break;
         }
     }
-    zone[f] = z;
+    zone[f] = z.value;
   }
   std::vector<std::uint32_t> zone_dim;
   std::vector<float> zone_inside;
@@ -239,54 +240,24 @@ std::string zones_buffer(const TetMesh& mesh, const DualStructure& dual, const n
   return w.finish();
 }
 
-std::string section_buffer(const TetMesh& mesh, const Vec3& origin, const Vec3& normal_in, const DualStructure* dual) {
-  const Vec3 n = normalized(normal_in);
-  // An in-plane basis to order the 4 points of a quad section by angle.
-  const Vec3 a = normalized(std::abs(n[0]) < 0.9 ? cross(n, Vec3{1, 0, 0}) : cross(n, Vec3{0, 1, 0}));
-  const Vec3 b = cross(n, a);
+std::string section_buffer(const TetMesh& mesh, const Vec3& origin, const Vec3& normal, const DualStructure* dual) {
+  const PlaneSection section = section_tets_by_plane(mesh, origin, normal);
   std::vector<float> positions;
+  positions.reserve(3 * section.points.size());
+  for (const Vec3& p : section.points) push3(positions, p);
   std::vector<std::uint32_t> triangles, tet_of, zone_of;
-  for (std::size_t ti = 0; ti < mesh.num_tets(); ++ti) {
-    const TetId t(static_cast<std::uint32_t>(ti));
-    const auto v = mesh.tet_vertices(t);
-    std::array<double, 4> d;
-    int pos = 0;
-    for (int i = 0; i < 4; ++i) {
-      d[i] = dot(mesh.point(v[i]) - origin, n);
-      pos += d[i] > 0;
-    }
-    if (pos == 0 || pos == 4) continue;
-    std::array<Vec3, 4> pts;
-    int k = 0;
-    for (const auto& e : kLocalEdgeVertices) {
-      const double d0 = d[e[0]], d1 = d[e[1]];
-      if ((d0 > 0) == (d1 > 0)) continue;
-      const double s = d0 / (d0 - d1);
-      const Vec3& p0 = mesh.point(v[e[0]]);
-      pts[k++] = p0 + s * (mesh.point(v[e[1]]) - p0);
-    }
-    if (k < 3) continue;
-    Vec3 c{0, 0, 0};
-    for (int i = 0; i < k; ++i) c = c + (1.0 / k) * pts[i];
-    std::array<double, 4> angle;
-    for (int i = 0; i < k; ++i) angle[i] = std::atan2(dot(pts[i] - c, b), dot(pts[i] - c, a));
-    std::array<int, 4> order{0, 1, 2, 3};
-    std::sort(order.begin(), order.begin() + k, [&](int x, int y) { return angle[x] < angle[y]; });
-    const auto base = static_cast<std::uint32_t>(positions.size() / 3);
-    for (int i = 0; i < k; ++i) push3(positions, pts[order[i]]);
-    const std::uint32_t zone = dual && ti < dual->tet_zone.size() ? dual->tet_zone[ti] : kNone;
-    for (int i = 1; i + 1 < k; ++i) {
-      triangles.insert(triangles.end(), {base, base + i, base + i + 1});
-      tet_of.push_back(t.index());
-      zone_of.push_back(zone);
-    }
+  triangles.reserve(3 * section.triangles.size());
+  for (const auto& tri : section.triangles) triangles.insert(triangles.end(), tri.begin(), tri.end());
+  for (TetId t : section.triangle_tet) {
+    tet_of.push_back(t.value);
+    zone_of.push_back(dual && t.index() < dual->tet_zone.size() ? dual->tet_zone[t.index()].value : kInvalidIndex);
   }
   BufferWriter w;
   w.add("positions", positions);
   w.add("triangles", triangles);
   w.add("tet", tet_of);
   w.add("zone", zone_of);
-  w.meta() = {{"triangles", tet_of.size()}, {"origin", origin}, {"normal", n}};
+  w.meta() = {{"triangles", tet_of.size()}, {"origin", origin}, {"normal", section.normal}};
   return w.finish();
 }
 
@@ -302,16 +273,6 @@ std::string blocks_buffer(const BlockStructure& blocks, const nlohmann::json& su
   w.meta() = summary;
   w.meta()["count"] = blocks.blocks.size();
   return w.finish();
-}
-
-std::vector<double> hex_scaled_jacobians(const HexMesh& hex) {
-  std::vector<double> sj(hex.hexes.size());
-  for (std::size_t h = 0; h < hex.hexes.size(); ++h) {
-    std::array<Vec3, 8> c;
-    for (int i = 0; i < 8; ++i) c[i] = hex.points[hex.hexes[h][i]];
-    sj[h] = hex_min_scaled_jacobian(c);
-  }
-  return sj;
 }
 
 nlohmann::json jacobian_histogram(const std::vector<double>& sj, int bins) {
@@ -335,11 +296,11 @@ nlohmann::json jacobian_histogram(const std::vector<double>& sj, int bins) {
 }
 
 std::string hex_buffer(const HexMesh& hex, const std::vector<double>& sj, const nlohmann::json& summary) {
-  std::vector<std::uint32_t> compact(hex.points.size(), kNone), quads, quad_hex;
+  std::vector<std::uint32_t> compact(hex.points.size(), kInvalidIndex), quads, quad_hex;
   std::vector<float> positions, jac, centroids;
   for (const auto& q : hex.boundary) {
     for (std::uint32_t node : q.nodes) {
-      if (compact[node] == kNone) {
+      if (compact[node] == kInvalidIndex) {
         compact[node] = static_cast<std::uint32_t>(positions.size() / 3);
         push3(positions, hex.points[node]);
       }
@@ -369,7 +330,7 @@ std::string hex_section_buffer(const HexMesh& hex, const Vec3& origin, const Vec
   const Vec3 n = normalized(normal_in);
   // VTK hexahedron faces, outward for a positively oriented hex.
   constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-  std::vector<std::uint32_t> compact(hex.points.size(), kNone), quads, quad_hex;
+  std::vector<std::uint32_t> compact(hex.points.size(), kInvalidIndex), quads, quad_hex;
   std::vector<float> positions;
   std::size_t cut = 0;
   for (std::size_t h = 0; h < hex.hexes.size(); ++h) {
@@ -380,7 +341,7 @@ std::string hex_section_buffer(const HexMesh& hex, const Vec3& origin, const Vec
     for (const auto& f : kFaces) {
       for (int k : f) {
         const std::uint32_t node = hex.hexes[h][k];
-        if (compact[node] == kNone) {
+        if (compact[node] == kInvalidIndex) {
           compact[node] = static_cast<std::uint32_t>(positions.size() / 3);
           push3(positions, hex.points[node]);
         }

@@ -205,9 +205,9 @@ std::vector<BoundaryPatch> boundary_patches(const TetMesh& mesh, const DualStruc
     Vec3 n = mesh.boundary_face_normal(BoundaryFaceId(f));
     if (norm(n) > 0) n = (1.0 / norm(n)) * n;
     for (int k = 0; k < 3; ++k) {
-      const std::uint32_t z = dual.vertex_zone[v[k].index()];
-      if (z == UINT32_MAX) continue;
-      BoundaryPatch& p = out[z];
+      const ZoneId z = dual.vertex_zone[v[k].index()];
+      if (!z.valid()) continue;
+      BoundaryPatch& p = out[z.index()];
       if (p.faces.empty() || p.faces.back() != BoundaryFaceId(f)) p.faces.push_back(BoundaryFaceId(f));
       p.centre = p.centre + (area / 3.0) * c;
       p.normal = p.normal + (area / 3.0) * n;
@@ -430,54 +430,8 @@ void outside_problems(const TetLocator& locator, const BoundaryProjector& projec
   }
 }
 
-}  // namespace
-
-double hex_min_scaled_jacobian(const std::array<Vec3, 8>& p) {
-  double worst = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < 8; ++i) {
-    const auto& nb = kHexCornerNeighbours[i];
-    const Vec3 a = p[nb[0]] - p[i], b = p[nb[1]] - p[i], c = p[nb[2]] - p[i];
-    const double la = norm(a), lb = norm(b), lc = norm(c);
-    const double j = la > 0 && lb > 0 && lc > 0 ? dot(cross(a, b), c) / (la * lb * lc) : 0.0;
-    worst = std::min(worst, j);
-  }
-  return worst;
-}
-
-std::size_t BlockStructure::used_nodes() const {
-  std::vector<std::uint32_t> used;
-  for (const Block& b : blocks) used.insert(used.end(), b.nodes.begin(), b.nodes.end());
-  std::sort(used.begin(), used.end());
-  return static_cast<std::size_t>(std::unique(used.begin(), used.end()) - used.begin());
-}
-
-std::size_t BlockStructure::boundary_faces() const {
-  return static_cast<std::size_t>(
-      std::count_if(faces.begin(), faces.end(), [](const BlockFace& f) { return f.blocks[1] == UINT32_MAX; }));
-}
-
-Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
-                                        const BoundaryProjector& projector, const std::vector<SheetRef>& sheets,
-                                        const DualStructure& dual, const BlockOptions& options) {
-  return extract_blocks(mesh, geometry, projector, dual, assemble_block_topology(mesh, sheets, dual), options);
-}
-
-Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
-                                        const BoundaryProjector& projector, const DualStructure& dual,
-                                        const BlockTopology& topology, const BlockOptions&,
-                                        const TetLocator* locator) {
-  BlockStructure out;
-  out.nodes.reserve(dual.zones.size());
-  const std::vector<BoundaryPatch> patches = boundary_patches(mesh, dual);
-  for (std::uint32_t z = 0; z < dual.zones.size(); ++z)
-    out.nodes.push_back(place_node(mesh, geometry, projector, dual.zones[z], patches[z], z));
-
-  if (!topology.problems.empty()) {
-    const Violation& first = topology.problems.front();
-    return input_error(fmt::format("the dual structure gives no blocks ({} problem{}; first, rule {}: {})",
-                                   topology.problems.size(), topology.problems.size() > 1 ? "s" : "", first.rule,
-                                   first.message));
-  }
+// One block per topology block, its nodes the zones' primal nodes (same index).
+void blocks_from_topology(const BlockTopology& topology, BlockStructure& out) {
   for (const TopologyBlock& t : topology.blocks) {
     Block block;
     block.dual_node = t.dual_node;
@@ -487,8 +441,10 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
     block.min_corner_jacobian = hex_min_scaled_jacobian(corners);
     out.blocks.push_back(block);
   }
+}
 
-  // Faces and edges, shared by key.
+// The blocks' faces and edges, shared by key; a face of more than two blocks is a conformity problem.
+void collect_faces_and_edges(BlockStructure& out) {
   std::map<std::array<std::uint32_t, 4>, std::uint32_t> face_index;
   std::map<std::array<std::uint32_t, 2>, std::uint32_t> edge_index;
   for (std::uint32_t b = 0; b < out.blocks.size(); ++b) {
@@ -505,7 +461,7 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
         out.faces.push_back(face);
       } else {
         BlockFace& face = out.faces[it->second];
-        if (face.blocks[1] == UINT32_MAX)
+        if (face.blocks[1] == kInvalidIndex)
           face.blocks[1] = b;
         else
           out.conformity_problems.push_back(fmt::format("block face ({}, {}, {}, {}) at {} is shared by more than two blocks",
@@ -518,7 +474,12 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
       if (edge_index.try_emplace(key, static_cast<std::uint32_t>(out.edges.size())).second) out.edges.push_back({key, {}, {}});
     }
   }
+}
 
+// Each face of one block on the surface its four nodes share, or on a smooth group of surfaces;
+// else a gap (a conformity problem). Faces of two blocks are interior.
+void classify_faces(const TetMesh& mesh, const GeometryModel& geometry, const BoundaryProjector& projector,
+                    BlockStructure& out) {
   // The outer normal of the boundary at a primal node (the nearest boundary face's).
   // Averaged over the faces around the nearest one's vertices: one facet of a coarse round is off by
   // tens of degrees.
@@ -533,10 +494,10 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
       for (std::uint32_t f : vertex_faces[v.index()]) n = n + mesh.boundary_face_normal(BoundaryFaceId(f));
     return norm(n) > 0 ? (1.0 / norm(n)) * n : n;
   };
-  std::vector<std::uint32_t> s0, c0, s1, c1;
+  std::vector<std::uint32_t> s0, c0;
   for (BlockFace& face : out.faces) {
     face.on = Classification{3, 0};
-    if (face.blocks[1] != UINT32_MAX) continue;
+    if (face.blocks[1] != kInvalidIndex) continue;
     std::vector<std::uint32_t> common;
     for (int k = 0; k < 4; ++k) {
       entities_of(geometry, out.nodes[face.nodes[k]].on, s0, c0);
@@ -555,7 +516,10 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
           face.nodes[0], face.nodes[1], face.nodes[2], face.nodes[3], face.blocks[0], point_text(nodes_centre(out, face.nodes))));
     }
   }
-  // Edges: on a curve both ends share; else on the surface of a boundary face holding them; else interior.
+}
+
+// Edges: on a curve both ends share; else on the surface of a boundary face holding them; else interior.
+void classify_edges(const TetMesh& mesh, const GeometryModel& geometry, BlockStructure& out) {
   std::map<std::array<std::uint32_t, 2>, std::uint32_t> edge_surface;  // edge -> boundary face holding it
   for (std::uint32_t f = 0; f < out.faces.size(); ++f) {
     const BlockFace& face = out.faces[f];
@@ -585,6 +549,7 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
     }
     return curve_length[c] > kLongWayRound * norm(b.position - a.position);
   };
+  std::vector<std::uint32_t> s0, c0, s1, c1;
   for (BlockEdge& edge : out.edges) {
     entities_of(geometry, out.nodes[edge.nodes[0]].on, s0, c0);
     entities_of(geometry, out.nodes[edge.nodes[1]].on, s1, c1);
@@ -610,6 +575,70 @@ Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel
     } else
       edge.on = Classification{3, 0};
   }
+}
+
+}  // namespace
+
+double hex_min_scaled_jacobian(const std::array<Vec3, 8>& p) {
+  double worst = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 8; ++i) {
+    const auto& nb = kHexCornerNeighbours[i];
+    const Vec3 a = p[nb[0]] - p[i], b = p[nb[1]] - p[i], c = p[nb[2]] - p[i];
+    const double la = norm(a), lb = norm(b), lc = norm(c);
+    const double j = la > 0 && lb > 0 && lc > 0 ? dot(cross(a, b), c) / (la * lb * lc) : 0.0;
+    worst = std::min(worst, j);
+  }
+  return worst;
+}
+
+std::vector<double> hex_min_scaled_jacobians(const std::vector<Vec3>& points,
+                                             const std::vector<std::array<std::uint32_t, 8>>& hexes) {
+  std::vector<double> sj(hexes.size());
+  for (std::size_t h = 0; h < hexes.size(); ++h) {
+    std::array<Vec3, 8> c;
+    for (int i = 0; i < 8; ++i) c[i] = points[hexes[h][i]];
+    sj[h] = hex_min_scaled_jacobian(c);
+  }
+  return sj;
+}
+
+std::size_t BlockStructure::used_nodes() const {
+  std::vector<std::uint32_t> used;
+  for (const Block& b : blocks) used.insert(used.end(), b.nodes.begin(), b.nodes.end());
+  std::sort(used.begin(), used.end());
+  return static_cast<std::size_t>(std::unique(used.begin(), used.end()) - used.begin());
+}
+
+std::size_t BlockStructure::boundary_faces() const {
+  return static_cast<std::size_t>(
+      std::count_if(faces.begin(), faces.end(), [](const BlockFace& f) { return f.blocks[1] == kInvalidIndex; }));
+}
+
+Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
+                                        const BoundaryProjector& projector, const std::vector<SheetRef>& sheets,
+                                        const DualStructure& dual) {
+  return extract_blocks(mesh, geometry, projector, dual, assemble_block_topology(mesh, sheets, dual));
+}
+
+Expected<BlockStructure> extract_blocks(const TetMesh& mesh, const GeometryModel& geometry,
+                                        const BoundaryProjector& projector, const DualStructure& dual,
+                                        const BlockTopology& topology, const TetLocator* locator) {
+  BlockStructure out;
+  out.nodes.reserve(dual.zones.size());
+  const std::vector<BoundaryPatch> patches = boundary_patches(mesh, dual);
+  for (std::uint32_t z = 0; z < dual.zones.size(); ++z)
+    out.nodes.push_back(place_node(mesh, geometry, projector, dual.zones[z], patches[z], z));
+
+  if (!topology.problems.empty()) {
+    const Violation& first = topology.problems.front();
+    return input_error(fmt::format("the dual structure gives no blocks ({} problem{}; first, rule {}: {})",
+                                   topology.problems.size(), topology.problems.size() > 1 ? "s" : "", first.rule,
+                                   first.message));
+  }
+  blocks_from_topology(topology, out);
+  collect_faces_and_edges(out);
+  classify_faces(mesh, geometry, projector, out);
+  classify_edges(mesh, geometry, out);
 
   out.min_corner_jacobian = out.blocks.empty() ? 0 : std::numeric_limits<double>::infinity();
   for (const Block& b : out.blocks) out.min_corner_jacobian = std::min(out.min_corner_jacobian, b.min_corner_jacobian);
