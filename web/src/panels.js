@@ -43,7 +43,7 @@ export function updateButtons() {
   $('export').disabled = busy || !has('model');
   $('suggest').disabled = busy || !has('frames');
   $('auto').disabled = busy || !has('frames');
-  for (const b of document.querySelectorAll('#suggestions button')) b.disabled = busy;
+  for (const b of document.querySelectorAll('#suggestions button')) b.disabled = busy || b.dataset.cannot === '1';
   for (const b of document.querySelectorAll('button.axis')) {
     b.disabled = busy || !pick?.axes;
     const k = Number(b.dataset.axis);
@@ -65,7 +65,8 @@ export function updateLegend() {
     const c = new THREE.Color();
     const stops = [0, 0.25, 0.5, 0.75, 1].map((v) => `${hex(sjColour(v === 0 ? 1e-6 : v, c))} ${100 * v}%`);
     parts.push(`<div class="title">hex: scaled Jacobian</div><div class="bar" style="background:linear-gradient(to right, ${stops.join(', ')})"></div>` +
-      `<div class="ticks"><span>0</span><span>0.5</span><span>1</span></div><div class="item">${swatch(hex(sjColour(-1, c)), 'inverted')} ≤ 0: inverted</div>`);
+      `<div class="ticks"><span>0</span><span>0.5</span><span>1</span></div><div class="item">${swatch(hex(sjColour(-1, c)), 'inverted')} ≤ 0: inverted</div>` +
+      (app.worstMarkers ? `<div class="item">${swatch('#7a1fa2', 'worst hexes')} dots: the ${app.worstMarkers} worst hexes (listed below)</div>` : ''));
   }
   if (on('blocks')) {
     const n = r.blocks?.count ?? 0;
@@ -81,7 +82,9 @@ export function updateLegend() {
   }
   if (on('sheets') && sheetMeshes.size) {
     const list = [...sheetMeshes].map(([id, e]) => swatch(hex(e.colour), `sheet #${id}`)).join('');
-    parts.push(`<div class="title">sheets (as in the sheet list)</div><div class="swatches">${list}</div>`);
+    const stops = layers.sheets.children.some((g) => g.visible && g.children.some((o) => o.userData.stops !== undefined));
+    parts.push(`<div class="title">sheets (as in the sheet list)</div><div class="swatches">${list}</div>` +
+      (stops ? `<div class="item">${swatch('#d0021b', 'stops')} dots: where a sheet stops</div>` : ''));
   }
   if (previewGroup.children.length) parts.push(`<div class="item">${swatch('#ffc000', 'preview')} sheet preview</div>`);
   if (on('singularities') && (app.singularLines > 0 || r.singularity?.points_interior > 0 || r.singularity?.points_boundary > 0)) {

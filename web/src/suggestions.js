@@ -91,6 +91,13 @@ function row(s) {
   li.querySelector('.reason').textContent = s.reason;
   li.querySelector('.what').textContent = (s.replaces ? `remove #${s.replaces}, then ` : '') + describeCommand(s.command);
   li.querySelector('.trial').textContent = `trial: ${describeTrial(t)}`;
+  if (t?.status === 'error') {
+    // Its trial failed: applying it would fail the same way.
+    const apply = li.querySelector('.apply');
+    apply.disabled = true;
+    apply.dataset.cannot = '1';
+    apply.title = 'Its trial failed (see the trial line): it cannot be applied as it is';
+  }
   li.title = `${s.source}${s.rule ? ` (rule ${s.rule})` : ''}: ${JSON.stringify(s.command)}`;
   if (s.command.cmd !== 'remove_sheet') {
     const show = document.createElement('button');
