@@ -46,7 +46,7 @@ const std::array<Eigen::Quaterniond, 24>& cube_group() {
   return group;
 }
 
-Match closest_image(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+Eigen::Quaterniond matched_image(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   // <a, b g> = <p, g'> with p = a* b and g' = conj(g) ranging over the group too; the best g' takes
   // the signs of p's components, so only the sorted magnitudes s_i = |p_i| matter.
   const std::array<double, 4> p = wxyz(a.conjugate() * b);
@@ -66,9 +66,14 @@ Match closest_image(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   } else {
     for (int i = 0; i < 4; ++i) g[i] = 0.5 * sign(p[i]);
   }
+  Eigen::Quaterniond image = b * from_wxyz(g).conjugate();
+  if (a.dot(image) < 0) image.coeffs() = -image.coeffs();
+  return image;
+}
+
+Match closest_image(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   Match m;
-  m.image = b * from_wxyz(g).conjugate();
-  if (a.dot(m.image) < 0) m.image.coeffs() = -m.image.coeffs();
+  m.image = matched_image(a, b);
   m.angle = rotation_angle(a.conjugate() * m.image);
   return m;
 }

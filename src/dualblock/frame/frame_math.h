@@ -48,6 +48,8 @@ struct Match {
 };
 // The image of b (up to the cube group) closest to a: O(1) quaternion formula.
 Match closest_image(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
+// closest_image(a, b).image without the angle (an atan2 and a product: a tenth of a sheet trace).
+Eigen::Quaterniond matched_image(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
 // Angle between two frames modulo the cube group (radians, in [0, ~62.8 deg]).
 double frame_angle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
 

@@ -40,32 +40,6 @@ Vec3 closest_axis(const Eigen::Quaterniond& q, const Vec3& v) {
   return normalized(best);
 }
 
-// closest_image(a, b).image without the angle it also returns (an atan2 and a product per call, a
-// tenth of a trace): the same arithmetic, so the same image bit for bit (a test compares them).
-Eigen::Quaterniond matched_image(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  const Eigen::Quaterniond r = a.conjugate() * b;
-  const std::array<double, 4> p = {r.w(), r.x(), r.y(), r.z()};
-  const std::array<double, 4> s = {std::abs(p[0]), std::abs(p[1]), std::abs(p[2]), std::abs(p[3])};
-  int i0 = 0;
-  for (int i = 1; i < 4; ++i) i0 = s[i] > s[i0] ? i : i0;
-  int i1 = i0 == 0 ? 1 : 0;
-  for (int i = 0; i < 4; ++i) i1 = (i != i0 && s[i] > s[i1]) ? i : i1;
-  const double one = s[i0], two = (s[i0] + s[i1]) * std::sqrt(0.5), four = 0.5 * (s[0] + s[1] + s[2] + s[3]);
-  auto sign = [](double v) { return v < 0 ? -1.0 : 1.0; };
-  std::array<double, 4> g{0, 0, 0, 0};
-  if (one >= two && one >= four) {
-    g[i0] = sign(p[i0]);
-  } else if (two >= four) {
-    g[i0] = sign(p[i0]) * std::sqrt(0.5);
-    g[i1] = sign(p[i1]) * std::sqrt(0.5);
-  } else {
-    for (int i = 0; i < 4; ++i) g[i] = 0.5 * sign(p[i]);
-  }
-  Eigen::Quaterniond image = b * Eigen::Quaterniond(g[0], g[1], g[2], g[3]).conjugate();
-  if (a.dot(image) < 0) image.coeffs() = -image.coeffs();
-  return image;
-}
-
 FaceTrace trace_face(const std::array<Vec3, 3>& corners, const std::array<Eigen::Quaterniond, 3>& frames, double s,
                      const Vec3& n_in, double step_fraction, int max_steps) {
   FaceTrace out;

@@ -112,9 +112,6 @@ FaceTrace trace_face(const std::array<Vec3, 3>& corners, const std::array<Eigen:
 // The signed axis of q closest to v (unit).
 Vec3 closest_axis(const Eigen::Quaterniond& q, const Vec3& v);
 
-// closest_image(a, b).image (frame_math.h) without the angle it also computes: bit for bit the same.
-Eigen::Quaterniond matched_image(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
-
 // Fills sheet.surface_points / surface_triangles from sheet.pieces and sheet.cuts.
 // piece_signs[i]: bit k set when local vertex k of pieces[i].tet lies on the positive side.
 void build_display_surface(const TetMesh& mesh, const std::vector<std::uint8_t>& piece_signs, DualSheet& sheet);

@@ -163,19 +163,6 @@ TEST(TraceSheet, PlaneThroughMeshVerticesIsPerturbedConsistently) {
   }
 }
 
-// The trace's frame matching skips closest_image's angle; the image must be the same, bit for bit.
-TEST(TraceSheet, MatchedImageIsClosestImagesImage) {
-  std::mt19937 rng(7);
-  std::normal_distribution<double> g;
-  for (int i = 0; i < 2000; ++i) {
-    Quat a(g(rng), g(rng), g(rng), g(rng)), b(g(rng), g(rng), g(rng), g(rng));
-    a.normalize(), b.normalize();
-    if (i % 4 == 0) b = a * cube_group()[i % 24];  // exact ties between images
-    const Quat m = sheet_detail::matched_image(a, b), c = closest_image(a, b).image;
-    EXPECT_TRUE(m.coeffs() == c.coeffs()) << i;
-  }
-}
-
 TEST(TraceSheet, SingularPointStopsItsFrontOnly) {
   const int n = 8;
   const TetMesh mesh = make_mesh(grid_cube(n));
